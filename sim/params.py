@@ -1,0 +1,85 @@
+"""The vehicle's parameter table (ArduPlane-style names), enough for a GCS's parameter fetch and
+for the settings the autopilot and fence read."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+@dataclass
+class Param:
+    """One parameter: a float value within [lo, hi]; read-only ones refuse PARAM_SET."""
+
+    value: float
+    lo: float = -math.inf
+    hi: float = math.inf
+    read_only: bool = False
+    doc: str = ""
+
+
+class Params:
+    """Ordered name -> Param table; index order is stable for PARAM_VALUE param_index."""
+
+    def __init__(self, table: dict[str, Param]) -> None:
+        self._table = dict(table)
+        self._names = list(self._table)
+
+    def __getitem__(self, name: str) -> float:
+        return self._table[name].value
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._table
+
+    def __len__(self) -> int:
+        return len(self._names)
+
+    def names(self) -> list[str]:
+        """Parameter names in index order."""
+        return list(self._names)
+
+    def index(self, name: str) -> int:
+        """Position of the parameter in the table (its param_index)."""
+        return self._names.index(name)
+
+    def name_at(self, index: int) -> str | None:
+        """Name at param_index, or None when out of range."""
+        return self._names[index] if 0 <= index < len(self._names) else None
+
+    def set(self, name: str, value: float) -> bool:
+        """Set a parameter; False (unchanged) if unknown, read-only, non-finite or out of range."""
+        p = self._table.get(name)
+        if p is None or p.read_only or not math.isfinite(value) or not p.lo <= value <= p.hi:
+            return False
+        p.value = float(value)
+        return True
+
+
+def default_params(
+    sysid: int,
+    cruise: float,
+    min_speed: float,
+    max_speed: float,
+    max_bank_deg: float,
+    loiter_radius: float,
+    speedup: float,
+) -> Params:
+    """The parameter set of one simulated aircraft."""
+    return Params(
+        {
+            "SYSID_THISMAV": Param(sysid, 1, 250, read_only=True, doc="MAVLink system id"),
+            "AIRSPEED_CRUISE": Param(cruise, min_speed, max_speed, doc="cruise airspeed, m/s"),
+            "AIRSPEED_MIN": Param(min_speed, 1, max_speed, read_only=True, doc="m/s"),
+            "AIRSPEED_MAX": Param(max_speed, min_speed, 100, read_only=True, doc="m/s"),
+            "ROLL_LIMIT_DEG": Param(max_bank_deg, 5, 60, doc="max bank, degrees"),
+            "WP_RADIUS": Param(30.0, 1, 1000, doc="acceptance radius when param2 is 0, m"),
+            "WP_LOITER_RAD": Param(loiter_radius, 10, 10000, doc="default loiter radius, m"),
+            "RTL_RADIUS": Param(0.0, 0, 10000, doc="loiter radius at home, 0 = WP_LOITER_RAD"),
+            "RTL_ALTITUDE": Param(-1.0, -1, 10000, doc="RTL altitude above home, -1 = keep"),
+            "FENCE_ENABLE": Param(1.0, 0, 1, doc="check the uploaded fence"),
+            "FENCE_ACTION": Param(0.0, 0, 6, doc="0 report only, 1 RTL, 6 GUIDED to return pt"),
+            "NAVL1_PERIOD": Param(17.0, 5, 60, doc="L1 period, s"),
+            "NAVL1_DAMPING": Param(0.75, 0.5, 1.0, doc="L1 damping ratio"),
+            "SIM_SPEEDUP": Param(speedup, read_only=True, doc="sim time per wall time, 0 unpaced"),
+        }
+    )
