@@ -151,7 +151,9 @@ class Autopilot:
     def reposition(self, lat: float, lon: float, alt_msl: float | None, radius: float) -> None:
         """MAV_CMD_DO_REPOSITION: GUIDED, fly to the point and circle it."""
         alt = alt_msl if alt_msl is not None and math.isfinite(alt_msl) else self._alt
-        self.guided_target = Orbit(self.frame.to_ne(lat, lon), self.loiter_radius(radius), True, alt)
+        self.guided_target = Orbit(
+            self.frame.to_ne(lat, lon), self.loiter_radius(radius), True, alt
+        )
         self.mode = MODE_GUIDED
 
     def return_to_launch(self) -> None:
@@ -191,7 +193,9 @@ class Autopilot:
         return self.ctl.update(s, dt, bank, alt, self.speed_cmd)
 
     def _hold(self, orbit: Orbit, pos, vel) -> tuple[float, float]:
-        return self.guidance.circle(orbit.centre, orbit.radius, orbit.clockwise, pos, vel), orbit.alt
+        return self.guidance.circle(
+            orbit.centre, orbit.radius, orbit.clockwise, pos, vel
+        ), orbit.alt
 
     def _advance(self, reached: bool = True) -> None:
         if reached:
@@ -202,7 +206,9 @@ class Autopilot:
             last = self._last_nav_item()
             if last is not None and last.command != it.NAV_RETURN_TO_LAUNCH:
                 self.orbit = Orbit(
-                    self.item_ne(last), self.loiter_radius(last.param3), last.param3 >= 0,
+                    self.item_ne(last),
+                    self.loiter_radius(last.param3),
+                    last.param3 >= 0,
                     self.item_alt(last),
                 )
             elif last is not None:
@@ -222,7 +228,9 @@ class Autopilot:
         return None
 
     def _auto(self, pos, vel) -> tuple[float, float]:
-        for _ in range(len(self.mission) + 1):  # run DO items at once; bounded against DO_JUMP loops
+        for _ in range(
+            len(self.mission) + 1
+        ):  # run DO items at once; bounded against DO_JUMP loops
             if self.complete:
                 return self._hold(self.orbit, pos, vel)
             item = self.mission[self.current]
@@ -283,10 +291,13 @@ class Autopilot:
             step = (bearing - nav.last_bearing + math.pi) % (2 * math.pi) - math.pi
             nav.turned += step if clockwise else -step
             nav.last_bearing = bearing
-            done = (item.command == it.NAV_LOITER_TURNS
-                    and nav.turned >= 2 * math.pi * max(item.param1, 0.0)) or (
+            done = (
+                item.command == it.NAV_LOITER_TURNS
+                and nav.turned >= 2 * math.pi * max(item.param1, 0.0)
+            ) or (
                 item.command == it.NAV_LOITER_TIME
-                and self.sim_time - nav.arrive_time >= max(item.param1, 0.0))
+                and self.sim_time - nav.arrive_time >= max(item.param1, 0.0)
+            )
             if done:
                 nav.leg_start = pos
                 self._advance()

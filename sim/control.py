@@ -99,7 +99,10 @@ class Controller:
         e_speed = speed_cmd - s.airspeed
         self._speed_i = clamp(self._speed_i + e_speed * dt * g.speed_ki, -0.5, 0.5)
         throttle = clamp(
-            self.trim_throttle + g.speed_kp * e_speed + self._speed_i + g.climb_throttle * climb_cmd,
+            self.trim_throttle
+            + g.speed_kp * e_speed
+            + self._speed_i
+            + g.climb_throttle * climb_cmd,
             0.0,
             1.0,
         )

@@ -95,7 +95,9 @@ def validate(item: Item, mission_type: int) -> str | None:
     if item.command in POSITIONAL:
         if item.frame not in GLOBAL_FRAMES | RELATIVE_FRAMES:
             return "MAV_MISSION_UNSUPPORTED_FRAME"
-        if not (-900_000_000 <= item.x <= 900_000_000 and -1_800_000_000 <= item.y <= 1_800_000_000):
+        if not (
+            -900_000_000 <= item.x <= 900_000_000 and -1_800_000_000 <= item.y <= 1_800_000_000
+        ):
             return "MAV_MISSION_INVALID_PARAM5_X"
         if not math.isfinite(item.z):
             return "MAV_MISSION_INVALID_PARAM7"

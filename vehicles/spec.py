@@ -80,7 +80,9 @@ def _check(spec: VehicleSpec, where: str) -> VehicleSpec:
     if not 0 <= spec.port <= 65535:
         problems.append(f"port {spec.port} outside 0..65535")
     if not 0 < spec.min_speed_mps <= spec.cruise_speed_mps <= spec.max_speed_mps:
-        problems.append("speeds must satisfy 0 < min_speed_mps <= cruise_speed_mps <= max_speed_mps")
+        problems.append(
+            "speeds must satisfy 0 < min_speed_mps <= cruise_speed_mps <= max_speed_mps"
+        )
     if not 0 < spec.max_bank_deg < 80:
         problems.append(f"max_bank_deg {spec.max_bank_deg} outside (0, 80)")
     if spec.initial is not None:
@@ -127,8 +129,11 @@ def _coerce(spec: VehicleSpec) -> VehicleSpec:
         value = getattr(spec, f.name)
         if f.name == "initial":
             continue
-        kind = {"int": int, "str": str, "float": float}[f.type] if f.type in (
-            "int", "str", "float") else None
+        kind = (
+            {"int": int, "str": str, "float": float}[f.type]
+            if f.type in ("int", "str", "float")
+            else None
+        )
         if kind is None:
             continue
         if kind is int and (isinstance(value, bool) or not isinstance(value, int)):

@@ -1,0 +1,212 @@
+"""Telemetry: which messages the vehicle streams, at what interval (sim seconds, changeable by
+SET_MESSAGE_INTERVAL), and how each is built from the vehicle's state."""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from sim.link import mavlink
+
+if TYPE_CHECKING:
+    from sim.vehicle import SimVehicle
+
+HEARTBEAT, SYS_STATUS, SYSTEM_TIME = 0, 1, 2
+ATTITUDE, GLOBAL_POSITION_INT, MISSION_CURRENT = 30, 33, 42
+VFR_HUD, BATTERY_STATUS, AUTOPILOT_VERSION = 74, 147, 148
+FENCE_STATUS, HOME_POSITION, EXTENDED_SYS_STATE = 162, 242, 245
+PROTOCOL_VERSION = 300
+
+#: message id -> default interval in sim seconds (0 = off until requested).
+DEFAULT_INTERVALS = {
+    HEARTBEAT: 1.0,
+    SYS_STATUS: 1.0,
+    SYSTEM_TIME: 1.0,
+    ATTITUDE: 0.25,
+    GLOBAL_POSITION_INT: 0.25,
+    MISSION_CURRENT: 1.0,
+    VFR_HUD: 0.5,
+    BATTERY_STATUS: 1.0,
+    FENCE_STATUS: 1.0,
+    HOME_POSITION: 5.0,
+    EXTENDED_SYS_STATE: 0.0,
+    AUTOPILOT_VERSION: 0.0,
+}
+
+MAV_TYPE_FIXED_WING = 1
+MAV_AUTOPILOT_ARDUPILOTMEGA = 3
+MAV_STATE_ACTIVE = 4
+FLAG_CUSTOM, FLAG_AUTO, FLAG_GUIDED, FLAG_STABILIZE, FLAG_ARMED = 1, 4, 8, 16, 128
+MISSION_STATE_NO_MISSION, MISSION_STATE_NOT_STARTED, MISSION_STATE_ACTIVE = 1, 2, 3
+MISSION_STATE_PAUSED, MISSION_STATE_COMPLETE = 4, 5
+CAPABILITIES = (
+    mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT
+    | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
+    | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
+    | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2
+    | mavlink.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
+)
+
+
+class Telemetry:
+    """Interval schedule per message id, in sim time."""
+
+    def __init__(self) -> None:
+        self.intervals = dict(DEFAULT_INTERVALS)
+        self._next = {mid: 0.0 for mid in self.intervals}
+
+    def set_interval(self, msg_id: int, interval_us: float, now: float) -> bool:
+        """SET_MESSAGE_INTERVAL semantics: -1 off, 0 default, >0 microseconds."""
+        if msg_id not in DEFAULT_INTERVALS:
+            return False
+        if interval_us < 0:
+            self.intervals[msg_id] = 0.0
+        elif interval_us == 0:
+            self.intervals[msg_id] = DEFAULT_INTERVALS[msg_id]
+        else:
+            self.intervals[msg_id] = max(interval_us * 1e-6, 0.001)
+        self._next[msg_id] = now
+        return True
+
+    def interval_us(self, msg_id: int) -> int:
+        """The current interval for MESSAGE_INTERVAL (-1 = off, 0 = unknown message)."""
+        if msg_id not in self.intervals:
+            return 0
+        iv = self.intervals[msg_id]
+        return int(iv * 1e6) if iv > 0 else -1
+
+    def due(self, now: float) -> list[int]:
+        """Message ids whose time has come; reschedules them."""
+        out = []
+        for mid, iv in self.intervals.items():
+            if iv > 0 and now >= self._next[mid]:
+                out.append(mid)
+                nxt = self._next[mid] + iv
+                self._next[mid] = nxt if nxt > now else now + iv
+        return out
+
+
+def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
+    """The message msg_id describing vehicle v now, or None if v has nothing to say."""
+    m = v.link.mav
+    s = v.fdm.state
+    ap = v.autopilot
+    t_ms = int(v.sim_time * 1000)
+    if msg_id == HEARTBEAT:
+        base = FLAG_CUSTOM | FLAG_STABILIZE | FLAG_GUIDED | FLAG_AUTO
+        if ap.armed:
+            base |= FLAG_ARMED
+        return m.heartbeat_encode(
+            MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA, base, ap.mode, MAV_STATE_ACTIVE
+        )
+    if msg_id == GLOBAL_POSITION_INT:
+        course = math.degrees(math.atan2(s.v_east, s.v_north)) % 360.0
+        return m.global_position_int_encode(
+            t_ms,
+            int(round(s.lat_deg * 1e7)),
+            int(round(s.lon_deg * 1e7)),
+            int(round(s.alt_m * 1000)),
+            int(round((s.alt_m - v.home_alt) * 1000)),
+            int(round(s.v_north * 100)),
+            int(round(s.v_east * 100)),
+            int(round(s.v_down * 100)),
+            int(round(course * 100)) % 36000,
+        )
+    if msg_id == ATTITUDE:
+        yaw = (s.yaw + math.pi) % (2 * math.pi) - math.pi
+        return m.attitude_encode(t_ms, s.roll, s.pitch, yaw, s.p, s.q, s.r)
+    if msg_id == VFR_HUD:
+        return m.vfr_hud_encode(
+            s.airspeed,
+            math.hypot(s.v_north, s.v_east),
+            int(math.degrees(s.yaw) % 360.0),
+            int(round(s.throttle * 100)),
+            s.alt_m,
+            -s.v_down,
+        )
+    if msg_id == SYS_STATUS:
+        sensors = 0x0020 | 0x0008 | 0x0001 | 0x0002 | 0x0004 | 0x8000 | 0x2000 | 0x1000
+        return m.sys_status_encode(
+            sensors,
+            sensors,
+            sensors,
+            200,
+            int(v.battery_voltage() * 1000),
+            int(v.battery_current() * 100),
+            int(v.battery_remaining()),
+            0,
+            0,
+            0,
+            0,
+            0,
+            0,
+        )
+    if msg_id == BATTERY_STATUS:
+        cells = [int(v.battery_voltage() * 1000)] + [65535] * 9
+        return m.battery_status_encode(
+            0,
+            0,
+            0,
+            32767,
+            cells,
+            int(v.battery_current() * 100),
+            -1,
+            -1,
+            int(v.battery_remaining()),
+        )
+    if msg_id == SYSTEM_TIME:
+        return m.system_time_encode(int((v.epoch_s + v.sim_time) * 1e6), t_ms)
+    if msg_id == HOME_POSITION:
+        lat, lon = v.home_latlon
+        return m.home_position_encode(
+            int(round(lat * 1e7)),
+            int(round(lon * 1e7)),
+            int(round(v.home_alt * 1000)),
+            0.0,
+            0.0,
+            0.0,
+            [1.0, 0.0, 0.0, 0.0],
+            0.0,
+            0.0,
+            0.0,
+            int(v.sim_time * 1e6),
+        )
+    if msg_id == MISSION_CURRENT:
+        n = len(ap.mission)
+        if n == 0:
+            state = MISSION_STATE_NO_MISSION
+        elif ap.complete:
+            state = MISSION_STATE_COMPLETE
+        elif ap.mode == 10:
+            state = MISSION_STATE_ACTIVE
+        else:
+            state = MISSION_STATE_PAUSED if ap.current else MISSION_STATE_NOT_STARTED
+        return m.mission_current_encode(ap.current, n, state, int(ap.mode == 10))
+    if msg_id == FENCE_STATUS:
+        f = v.fence
+        if not f.zones:
+            return None
+        return m.fence_status_encode(
+            int(f.breached),
+            min(f.breach_count, 65535),
+            3 if f.breached else 0,
+            f.breach_time_ms,
+            0,
+        )
+    if msg_id == EXTENDED_SYS_STATE:
+        return m.extended_sys_state_encode(0, 2)  # MAV_LANDED_STATE_IN_AIR
+    if msg_id == AUTOPILOT_VERSION:
+        return m.autopilot_version_encode(
+            CAPABILITIES,
+            (4 << 24) | (5 << 16),
+            0,
+            0,
+            0,
+            [0] * 8,
+            [0] * 8,
+            [0] * 8,
+            0,
+            0,
+            v.sysid,
+        )
+    return None

@@ -1,0 +1,258 @@
+"""One simulated aircraft: flight model, autopilot, fence and parameters behind a MAVLink link.
+step() advances sim time by one control period; service() handles the link (wall-clock protocol
+timers, sim-clock telemetry)."""
+
+from __future__ import annotations
+
+import math
+import time
+from struct import error as struct_error
+
+from sim import commands
+from sim import items as it
+from sim import telemetry as tm
+from sim.autopilot import MODE_GUIDED, MODE_RTL, Autopilot, Orbit
+from sim.control import Controller, Gains
+from sim.fdm import FlightModel
+from sim.fence import Fence, check_list
+from sim.geo import LocalFrame, turn_radius
+from sim.link import Link
+from sim.mission_server import MissionServer
+from sim.params import default_params
+from vehicles import VehicleSpec
+
+JSBSIM_RATE_HZ = 60.0
+CONTROL_DIVIDER = 2  # JSBSim steps per autopilot step (30 Hz control)
+FENCE_DIVIDER = 3  # control steps per fence check (10 Hz)
+PARAM_TYPE_REAL32 = 9
+SEVERITY_WARNING, SEVERITY_INFO = 4, 6
+
+
+class SimVehicle:
+    """A MAVLink system (sysid from the spec, component 1) flying a JSBSim airframe."""
+
+    def __init__(
+        self,
+        spec: VehicleSpec,
+        gcs_port: int = 14550,
+        gcs_host: str = "127.0.0.1",
+        speedup: float = 0.0,
+        rate_hz: float = JSBSIM_RATE_HZ,
+        control_divider: int = CONTROL_DIVIDER,
+    ) -> None:
+        init = spec.initial
+        if init is None:
+            raise ValueError(f"vehicle {spec.id}: no initial position ([initial] table)")
+        self.spec = spec
+        self.sysid = spec.mavlink_sysid
+        airspeed = init.airspeed_mps or spec.cruise_speed_mps
+        self.fdm = FlightModel(
+            spec.jsbsim_model,
+            init.lat_deg,
+            init.lon_deg,
+            init.alt_m,
+            init.heading_deg,
+            airspeed,
+            root_dir=spec.jsbsim_root,
+            rate_hz=rate_hz,
+            ground_alt_m=init.ground_alt_m,
+        )
+        self.divider = control_divider
+        self.dt = self.fdm.dt * control_divider
+        self.home_latlon = (init.lat_deg, init.lon_deg)
+        self.home_alt = init.alt_m
+        self.frame = LocalFrame(init.lat_deg, init.lon_deg)
+        radius = math.ceil(1.25 * turn_radius(spec.cruise_speed_mps, spec.max_bank_deg))
+        self.params = default_params(
+            self.sysid,
+            spec.cruise_speed_mps,
+            spec.min_speed_mps,
+            spec.max_speed_mps,
+            spec.max_bank_deg,
+            float(radius),
+            speedup,
+        )
+        ctl = Controller(
+            self.fdm.trim_elevator, self.fdm.trim_throttle, spec.max_climb_mps, Gains()
+        )
+        self.autopilot = Autopilot(
+            self.frame, self.home_alt, ctl, self.params, spec.min_speed_mps, spec.max_speed_mps
+        )
+        # Start circling clockwise through the launch point, tangent to the initial heading.
+        hdg = math.radians(init.heading_deg)
+        r = self.autopilot.loiter_radius()
+        self.autopilot.orbit = Orbit((r * -math.sin(hdg), r * math.cos(hdg)), r, True, init.alt_m)
+        self.fence = Fence(self.frame)
+        self.telemetry = tm.Telemetry()
+        self.link = Link(self.sysid, gcs_port, spec.port, gcs_host)
+        self.mission = MissionServer(self.send, self._commit, self._validate_list)
+        self.sim_time = 0.0
+        self.epoch_s = time.time()
+        self.unhandled = 0
+        self._steps = 0
+        self._heartbeat_now = False
+
+    @property
+    def port(self) -> int:
+        """The vehicle's own UDP port on 127.0.0.1."""
+        return self.link.port
+
+    # ---- dynamics -----------------------------------------------------------------------------
+    def step(self) -> None:
+        """Advance by one autopilot period (dt): guidance, control, JSBSim, fence."""
+        controls = self.autopilot.update(self.fdm.state, self.dt)
+        self.fdm.command(*controls)
+        self.fdm.step(self.divider)
+        self.sim_time += self.dt
+        self._steps += 1
+        if self.fence.zones and self._steps % FENCE_DIVIDER == 0:
+            self._check_fence()
+
+    def _check_fence(self) -> None:
+        if self.params["FENCE_ENABLE"] < 0.5:
+            return
+        s = self.fdm.state
+        was = self.fence.breached
+        started = self.fence.update(
+            self.frame.to_ne(s.lat_deg, s.lon_deg), int(self.sim_time * 1e3)
+        )
+        if started:
+            self.statustext("Fence breach", SEVERITY_WARNING)
+            action = int(self.params["FENCE_ACTION"])
+            if action == 1:
+                self.autopilot.set_mode(MODE_RTL)
+            elif action == 6:
+                lat, lon = self.fence.return_point or self.home_latlon
+                self.autopilot.reposition(lat, lon, None, 0.0)
+                self.autopilot.mode = MODE_GUIDED
+        if was != self.fence.breached:
+            self.send_now(tm.FENCE_STATUS)
+
+    # ---- battery (a simple energy model: EnergyRate percent per second) ------------------------
+    def battery_remaining(self) -> float:
+        """Charge left, percent."""
+        return max(0.0, 100.0 - self.spec.energy_rate_pct_per_s * self.sim_time)
+
+    def battery_voltage(self) -> float:
+        """Pack voltage of a 4S pack from charge."""
+        return 13.2 + 3.6 * self.battery_remaining() / 100.0
+
+    def battery_current(self) -> float:
+        """Current draw in amps from the throttle."""
+        return 1.0 + 25.0 * self.fdm.state.throttle
+
+    # ---- the link -------------------------------------------------------------------------------
+    def send(self, msg) -> None:
+        """Send one message to the ground station(s)."""
+        self.link.send(msg)
+
+    def send_now(self, msg_id: int) -> bool:
+        """Send telemetry message msg_id once (REQUEST_MESSAGE); False if we cannot build it."""
+        msg = tm.build(self, msg_id)
+        if msg is None:
+            return False
+        self.send(msg)
+        return True
+
+    def statustext(self, text: str, severity: int = SEVERITY_INFO) -> None:
+        """A STATUSTEXT line for the operator."""
+        self.send(self.link.mav.statustext_encode(severity, text.encode()[:50]))
+
+    def after_command(self, command: int) -> None:
+        """Report a changed mode or arm state at once rather than at the next heartbeat."""
+        self._heartbeat_now = True
+
+    def service(self, wall_now: float | None = None) -> None:
+        """Handle received messages, protocol timers, mission events and due telemetry."""
+        now = time.monotonic() if wall_now is None else wall_now
+        for msg, _addr in self.link.receive():
+            try:
+                self._dispatch(msg, now)
+            except (ValueError, TypeError, AttributeError, OverflowError, struct_error):
+                self.link.stats.rx_bad += 1  # a well-framed message with nonsense in it
+        self.mission.poll(now)
+        ap = self.autopilot
+        for seq in ap.reached:
+            self.send(self.link.mav.mission_item_reached_encode(seq))
+        ap.reached.clear()
+        if ap.current_changed:
+            ap.current_changed = False
+            self.send_now(tm.MISSION_CURRENT)
+        for text in ap.events:
+            self.statustext(text)
+        ap.events.clear()
+        if self._heartbeat_now:
+            self._heartbeat_now = False
+            self.send_now(tm.HEARTBEAT)
+        for mid in self.telemetry.due(self.sim_time):
+            self.send_now(mid)
+
+    def _for_us(self, msg) -> bool:
+        ts = getattr(msg, "target_system", 0)
+        tc = getattr(msg, "target_component", 0)
+        return ts in (0, self.sysid) and tc in (0, 1)
+
+    def _dispatch(self, msg, now: float) -> None:
+        kind = msg.get_type()
+        if kind == "HEARTBEAT" or not self._for_us(msg):
+            return
+        if self.mission.handle(msg, now):
+            return
+        if kind in ("COMMAND_LONG", "COMMAND_INT"):
+            commands.handle(self, msg)
+        elif kind == "MISSION_SET_CURRENT":
+            self.autopilot.set_current(int(msg.seq))
+            self.send_now(tm.MISSION_CURRENT)
+        elif kind == "SET_MODE":
+            result = commands.set_mode_from(self, msg.base_mode, msg.custom_mode)
+            self.send(self.link.mav.command_ack_encode(11, result))
+            self._heartbeat_now = True
+        elif kind == "PARAM_REQUEST_LIST":
+            for name in self.params.names():
+                self._param_value(name)
+        elif kind == "PARAM_REQUEST_READ":
+            name = (
+                _param_name(msg.param_id)
+                if msg.param_index < 0
+                else self.params.name_at(msg.param_index)
+            )
+            if name in self.params:
+                self._param_value(name)
+        elif kind == "PARAM_SET":
+            name = _param_name(msg.param_id)
+            if name in self.params:
+                self.params.set(name, float(msg.param_value))
+                self._param_value(name)
+        elif kind != "REQUEST_DATA_STREAM":
+            self.unhandled += 1
+
+    def _param_value(self, name: str) -> None:
+        self.send(
+            self.link.mav.param_value_encode(
+                name.encode(),
+                self.params[name],
+                PARAM_TYPE_REAL32,
+                len(self.params),
+                self.params.index(name),
+            )
+        )
+
+    def _commit(self, mission_type: int, items: list[it.Item]) -> None:
+        if mission_type == it.MISSION:
+            self.autopilot.set_mission(items)
+            self.statustext(f"Mission accepted: {len(items)} items")
+        elif mission_type == it.FENCE:
+            self.fence.load(items)
+
+    def _validate_list(self, mission_type: int, items: list[it.Item]) -> str | None:
+        return check_list(items) if mission_type == it.FENCE else None
+
+    def close(self) -> None:
+        """Release the socket."""
+        self.link.close()
+
+
+def _param_name(raw: str | bytes) -> str:
+    if isinstance(raw, bytes):
+        raw = raw.decode("ascii", "replace")
+    return raw.split("\x00", 1)[0]

@@ -1,0 +1,105 @@
+"""A square mission flown through the MAVLink endpoint by the pymavlink client: items reached in
+order, track through every acceptance radius, altitude and airspeed held on straight legs, then a
+loiter at the last waypoint."""
+
+from __future__ import annotations
+
+import math
+import time
+
+import pytest
+from test_sim_client import Gcs, mavlink
+
+import vehicles
+from sim.geo import LocalFrame
+from sim.runner import SimRunner
+
+SIDE = 1500.0
+RADIUS = 30.0
+SETTLE_S = 45.0  # sim seconds after a corner before a leg counts as straight
+
+
+@pytest.mark.timeout(120)
+def test_square_mission_flown_through_mavlink():
+    gcs = Gcs()
+    spec = vehicles.default_spec(5)
+    init = vehicles.InitialState(lat_deg=25.1855, lon_deg=-80.861, alt_m=300.0, heading_deg=0.0)
+    spec = vehicles.spec.replace(spec, initial=init)
+    runner = SimRunner([spec], gcs_port=gcs.port, speedup=100.0)
+    runner.start()
+    try:
+        _fly(gcs, init)
+    finally:
+        runner.stop()
+        gcs.close()
+
+
+def _fly(gcs: Gcs, init: vehicles.InitialState) -> None:
+    gcs.connect()
+    f = LocalFrame(init.lat_deg, init.lon_deg)
+
+    def ll(n, e):
+        return f.to_latlon(n, e)
+
+    nan = float("nan")
+    # Relative and absolute frames, a climb, and a speed change on the third leg.
+    items = [
+        (6, 16, 0, RADIUS, 0, nan, *ll(SIDE, 0), 0.0),
+        (6, 16, 0, RADIUS, 0, nan, *ll(SIDE, SIDE), 30.0),
+        (6, 178, 0, 26.0, -1, 0, 0.0, 0.0, 0.0),
+        (5, 16, 0, RADIUS, 0, nan, *ll(0, SIDE), init.alt_m + 30.0),
+        (6, 16, 0, RADIUS, 0, nan, *ll(0, 0), 0.0),
+    ]
+    wps = {0: (SIDE, 0.0), 1: (SIDE, SIDE), 3: (0.0, SIDE), 4: (0.0, 0.0)}
+    alt_cmd = {0: 300.0, 1: 330.0, 3: 330.0, 4: 300.0}
+    speed_cmd = {0: 22.0, 1: 22.0, 3: 26.0, 4: 26.0}
+    assert gcs.upload(items) == mavlink.MAV_MISSION_ACCEPTED
+    # Position at 10 Hz sim so the track is dense enough to judge the acceptance radius.
+    assert gcs.command(511, 33, 100_000) == mavlink.MAV_RESULT_ACCEPTED
+    assert gcs.command(400, 1) == mavlink.MAV_RESULT_ACCEPTED
+    assert gcs.command(176, 1, 10) == mavlink.MAV_RESULT_ACCEPTED  # DO_SET_MODE AUTO
+
+    reached: list[int] = []
+    reached_at: dict[int, int] = {}
+    track: list[tuple[int, float, float, float]] = []
+    speeds: list[tuple[int, float]] = []
+    last_t = 0
+    end = time.monotonic() + 60.0
+    while time.monotonic() < end:
+        for m in gcs.recv(0.2):
+            kind = m.get_type()
+            if kind == "MISSION_ITEM_REACHED":
+                reached.append(m.seq)
+                reached_at[m.seq] = last_t
+            elif kind == "GLOBAL_POSITION_INT":
+                last_t = m.time_boot_ms
+                n, e = f.to_ne(m.lat * 1e-7, m.lon * 1e-7)
+                track.append((m.time_boot_ms, n, e, m.alt / 1000.0))
+            elif kind == "VFR_HUD" and last_t:
+                speeds.append((last_t, m.airspeed))
+        if 4 in reached_at and last_t > reached_at[4] + 120_000:
+            break
+    assert reached == [0, 1, 2, 3, 4]
+    hb = gcs.wait("HEARTBEAT")
+    assert hb.custom_mode == 10  # still AUTO, loitering at the end of the mission
+
+    for seq, (wn, we) in wps.items():
+        closest = min(math.hypot(n - wn, e - we) for _, n, e, _ in track)
+        assert closest <= RADIUS, f"waypoint {seq}: closest approach {closest:.1f} m"
+
+    start = 0
+    for seq in (0, 1, 3, 4):
+        leg = [p for p in track if start + SETTLE_S * 1000 <= p[0] <= reached_at[seq] - 3000]
+        assert len(leg) > 50, f"leg to {seq}: too few straight samples"
+        worst_alt = max(abs(a - alt_cmd[seq]) for *_, a in leg)
+        assert worst_alt <= 10.0, f"leg to {seq}: altitude off by {worst_alt:.1f} m"
+        v = [s for t, s in speeds if start + SETTLE_S * 1000 <= t <= reached_at[seq] - 3000]
+        worst_v = max(abs(s - speed_cmd[seq]) / speed_cmd[seq] for s in v)
+        assert worst_v <= 0.10, f"leg to {seq}: airspeed off by {100 * worst_v:.1f} %"
+        start = reached_at[seq]
+
+    # After the last item: circling the last waypoint at the loiter radius.
+    late = [p for p in track if p[0] > reached_at[4] + 60_000]
+    assert late, "no track after the mission ended"
+    dists = [math.hypot(n, e) for _, n, e, _ in late]
+    assert max(dists) < 300.0 and min(dists) > 100.0
