@@ -216,6 +216,7 @@ class Autopilot:
             else:
                 self.orbit = Orbit(self._pos, self.loiter_radius(), True, self._alt)
             self.events.append("Mission complete, loitering")
+            self.current_changed = True
             return
         self.current += 1
         self.current_changed = True

@@ -181,7 +181,10 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
             state = MISSION_STATE_ACTIVE
         else:
             state = MISSION_STATE_PAUSED if ap.current else MISSION_STATE_NOT_STARTED
-        return m.mission_current_encode(ap.current, n, state, int(ap.mode == 10))
+        # Once complete, seq = total (one past the last item): MAVSDK's is_mission_finished()
+        # and the gcs read that as "done", as they do with PX4.
+        seq = n if ap.complete else ap.current
+        return m.mission_current_encode(seq, n, state, int(ap.mode == 10))
     if msg_id == FENCE_STATUS:
         f = v.fence
         if not f.zones:
