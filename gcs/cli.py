@@ -1,0 +1,121 @@
+"""The ``gcs`` command (▶ CLI contract in DESIGN.md). Every error: one line, exit status 2."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from gcs.plan_record import PlanRecord
+from services.bus import Bus
+from services.messages import LmcpError
+from services.runner import build
+from services.scenario import ScenarioError, load_scenario
+from services.service import ConfigError
+
+EXIT_USAGE = 2
+
+
+class CliError(Exception):
+    """A user-facing failure: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> None:  # one line instead of usage + message
+        self.exit(EXIT_USAGE, f"{self.prog}: {message} (see {self.prog} --help)\n")
+
+
+def _open_out(path: str | None, what: str):
+    if path is None:
+        return None
+    try:
+        return open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed by the caller
+    except OSError as exc:
+        raise CliError(f"{what} {path}: cannot write: {exc.strerror or exc}") from None
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    scenario = load_scenario(args.scenario)
+    log = _open_out(args.log, "--log")
+    try:
+        bus = Bus(log=log)
+        record = PlanRecord(bus)
+        run = build(scenario, bus)
+        if run.unimplemented:
+            print(
+                "gcs plan: warning: services not implemented yet (skipped): "
+                + ", ".join(run.unimplemented),
+                file=sys.stderr,
+            )
+        run.run()
+    finally:
+        if log is not None:
+            log.close()
+    if args.json:
+        json.dump(record.plan_json(), sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        print(f"scenario {scenario.path} ({scenario.kind}): {len(scenario.messages)} messages")
+        print(f"ran to t = {bus.clock.now_ms()} ms; bus messages by type:")
+        for name, n in sorted(record.counts.items()):
+            print(f"  {n:6d}  {name}")
+    return 0
+
+
+def _not_built(name: str, issue: int):
+    def run(args: argparse.Namespace) -> int:
+        raise CliError(f"not built yet (tracked in issue #{issue})")
+
+    return run
+
+
+def make_parser() -> argparse.ArgumentParser:
+    ap = _Parser(prog="gcs", description="MAVLink ground-control mission planner (UxAS services)")
+    sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    p = sub.add_parser("plan", help="plan a scenario offline through the services")
+    p.add_argument("scenario", help="OpenUxAS cfg XML, AMASE scenario XML, or a message folder")
+    p.add_argument("--json", action="store_true", help="print the plan JSON on stdout")
+    p.add_argument("--log", metavar="FILE", help="write the bus log (one JSON line per message)")
+    p.add_argument("--rrd", metavar="FILE", help="write a Rerun recording of the plan")
+    p.add_argument("--plan-dir", metavar="DIR", help="write one QGroundControl .plan per vehicle")
+    p.set_defaults(func=cmd_plan)
+
+    d = sub.add_parser("demo", help="fly the bundled demo scenario with simulated aircraft")
+    d.set_defaults(func=_not_built("demo", 6))
+
+    f = sub.add_parser("fly", help="plan and fly a scenario with simulated aircraft")
+    f.add_argument("scenario")
+    f.set_defaults(func=_not_built("fly", 6))
+
+    s = sub.add_parser("sim", help="run only the simulated aircraft, for an external GCS")
+    s.add_argument("scenario", nargs="?")
+    s.set_defaults(func=_not_built("sim", 5))
+
+    c = sub.add_parser("connect", help="fly a scenario with external MAVLink vehicles")
+    c.add_argument("targets", nargs="+", metavar="URL… SCENARIO")
+    c.set_defaults(func=_not_built("connect", 6))
+    return ap
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = make_parser().parse_args(argv)
+    for flag in ("rrd", "plan_dir"):
+        if getattr(args, flag, None):
+            print(
+                f"gcs {args.command}: --{flag.replace('_', '-')} is not built yet (issue #4)",
+                file=sys.stderr,
+            )
+            return EXIT_USAGE
+    try:
+        return args.func(args)
+    except (CliError, ScenarioError, LmcpError, ConfigError) as exc:
+        print(f"gcs {args.command}: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(f"gcs {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,80 @@
+"""Building a scenario's services on a bus and running it to completion on scenario time."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from services.bus import Bus
+from services.scenario import Scenario
+from services.send_messages import SendMessagesService
+from services.service import SERVICE_TYPES, Service
+
+# Services the original runs but whose job is done another way here (no warning for them).
+REPLACED = {
+    "MessageLoggerDataService": "the --log bus log",
+    "Test_SimulationTime": "the scenario clock",
+}
+
+# The pipeline a scenario without a cfg file (a message folder or AMASE file) gets.
+DEFAULT_PIPELINE = (
+    "TaskManagerService",
+    "AutomationRequestValidatorService",
+    "SensorManagerService",
+    "RouteAggregatorService",
+    "RoutePlannerVisibilityService",
+    "AssignmentTreeBranchBoundService",
+    "PlanBuilderService",
+)
+
+
+@dataclass
+class ScenarioRun:
+    scenario: Scenario
+    bus: Bus
+    services: list[Service] = field(default_factory=list)
+    unimplemented: list[str] = field(default_factory=list)
+
+    def busy(self) -> bool:
+        return any(s.busy() for s in self.services)
+
+    def run(self, settle_ms: int = 1000, limit_ms: int | None = None) -> bool:
+        """Send every scenario message, then keep time going while a service is busy.
+
+        Returns False if work was still in flight at ``limit_ms`` (default: the last send plus
+        the longest response timeout a service declares, plus ``settle_ms``)."""
+        last = self.scenario.last_send_ms
+        self.bus.run_until(last)
+        horizon = max((getattr(s, "horizon_ms", 0) for s in self.services), default=0)
+        limit = limit_ms if limit_ms is not None else last + horizon + settle_ms
+        done = self.bus.run_while(self.busy, limit)
+        self.bus.run_until(min(limit, max(self.bus.clock.now_ms(), last) + settle_ms))
+        return done and not self.busy()
+
+
+def build(scenario: Scenario, bus: Bus) -> ScenarioRun:
+    """Instantiate the scenario's implemented services (cfg order) plus one message sender."""
+    run = ScenarioRun(scenario, bus)
+    if scenario.kind == "cfg":
+        elements = [(el.get("Type"), el) for el in scenario.services]
+    else:
+        elements = [(name, None) for name in DEFAULT_PIPELINE]
+    sender_added = False
+    for type_name, el in elements:
+        if type_name == "SendMessagesService":
+            if not sender_added:
+                run.services.append(SendMessagesService(scenario.context, scenario.messages))
+                sender_added = True
+            continue
+        cls = SERVICE_TYPES.get(type_name)
+        if cls is None:
+            if type_name not in REPLACED and type_name not in run.unimplemented:
+                run.unimplemented.append(type_name)
+            continue
+        service = cls(scenario.context)
+        service.configure(el)
+        run.services.append(service)
+    if not sender_added:
+        run.services.append(SendMessagesService(scenario.context, scenario.messages))
+    for service in run.services:
+        bus.add(service)
+    return run

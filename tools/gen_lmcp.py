@@ -1,0 +1,405 @@
+"""Generate the Python LMCP message model from the MDM XML files.
+
+    python -m tools.gen_lmcp [--mdm-dir DIR] [--out-dir DIR] [--check]
+
+Reads every ``*.xml`` MDM in ``--mdm-dir`` (default ``../shared/reference/lmcp``) and writes one
+module per series into ``services/messages/`` plus ``series.py`` listing them. ``--check`` writes
+nothing and exits 1 if the committed files differ from what would be generated. Only names, types,
+defaults and inheritance are taken from the MDMs; their comment text is not copied.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from graphlib import CycleError, TopologicalSorter
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+DEFAULT_MDM_DIR = ROOT.parent / "shared" / "reference" / "lmcp"
+DEFAULT_OUT_DIR = ROOT / "services" / "messages"
+
+PRIMITIVES = {
+    "bool": "bool",
+    "byte": "int",
+    "char": "str",
+    "int16": "int",
+    "uint16": "int",
+    "int32": "int",
+    "uint32": "int",
+    "int64": "int",
+    "real32": "float",
+    "real64": "float",
+    "string": "str",
+}
+
+
+@dataclass
+class MdmField:
+    name: str
+    type: str  # bare type name (primitive, struct or enum), series prefix removed
+    series: str | None  # series named on the field, if any
+    array: bool
+    length: int | None
+    default: str | None
+    optional: bool
+
+
+@dataclass
+class MdmStruct:
+    name: str
+    series: str
+    extends: str | None
+    type_id: int
+    fields: list[MdmField] = field(default_factory=list)
+
+
+@dataclass
+class MdmEnum:
+    name: str
+    series: str
+    entries: list[tuple[str, int]]
+
+
+@dataclass
+class Mdm:
+    series: str
+    namespace: str
+    version: int
+    module: str
+    structs: list[MdmStruct]
+    enums: list[MdmEnum]
+
+
+class GenError(Exception):
+    pass
+
+
+def _split_type(text: str) -> tuple[str | None, str, bool, int | None]:
+    series = None
+    if "/" in text:
+        series, text = text.split("/", 1)
+    array, length = False, None
+    if text.endswith("]"):
+        text, _, rest = text.partition("[")
+        array = True
+        size = rest[:-1].strip()
+        length = int(size) if size else None
+    return series, text, array, length
+
+
+def parse_mdm(path: Path) -> Mdm:
+    """Read one MDM file into plain records."""
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise GenError(f"{path}: not valid XML: {exc}") from exc
+    series = (root.findtext("SeriesName") or "").strip()
+    namespace = (root.findtext("Namespace") or "").strip()
+    version = int((root.findtext("Version") or "0").strip())
+    if not series or not namespace:
+        raise GenError(f"{path}: missing SeriesName or Namespace")
+    structs = []
+    for index, el in enumerate(root.iterfind("StructList/Struct"), start=1):
+        extends = el.get("Extends")
+        st = MdmStruct(
+            name=el.get("Name"),
+            series=series,
+            extends=extends.split("/")[-1] if extends else None,
+            type_id=index,
+        )
+        for f in el.iterfind("Field"):
+            fseries, ftype, array, length = _split_type(f.get("Type"))
+            st.fields.append(
+                MdmField(
+                    name=f.get("Name"),
+                    type=ftype,
+                    series=fseries or f.get("Series"),
+                    array=array,
+                    length=length,
+                    default=f.get("Default"),
+                    optional=(f.get("Optional") or "false").lower() == "true",
+                )
+            )
+        structs.append(st)
+    enums = []
+    for el in root.iterfind("EnumList/Enum"):
+        entries = []
+        next_value = 0
+        for e in el.iterfind("Entry"):
+            value = int(e.get("Value")) if e.get("Value") is not None else next_value
+            entries.append((e.get("Name"), value))
+            next_value = value + 1
+        enums.append(MdmEnum(name=el.get("Name"), series=series, entries=entries))
+    return Mdm(series, namespace, version, series.lower(), structs, enums)
+
+
+class Model:
+    """All MDMs together, with names resolved across series."""
+
+    def __init__(self, mdms: list[Mdm]):
+        self.mdms = sorted(mdms, key=lambda m: m.series)
+        self.structs: dict[str, MdmStruct] = {}
+        self.enums: dict[str, MdmEnum] = {}
+        self.mdm_of: dict[str, Mdm] = {m.series: m for m in self.mdms}
+        for m in self.mdms:
+            for s in m.structs:
+                self._claim(s.name, m.series)
+                self.structs[s.name] = s
+            for e in m.enums:
+                self._claim(e.name, m.series)
+                self.enums[e.name] = e
+
+    def _claim(self, name: str, series: str) -> None:
+        if name in self.structs or name in self.enums:
+            raise GenError(f"type name {name} is defined twice (second in {series})")
+
+    def full_name(self, name: str) -> str:
+        owner = self.structs.get(name) or self.enums.get(name)
+        if owner is None:
+            raise GenError(f"unknown type {name}")
+        ns = self.mdm_of[owner.series].namespace.replace("/", ".")
+        return f"{ns}.{name}"
+
+    def all_fields(self, st: MdmStruct) -> list[MdmField]:
+        chain = []
+        cur: MdmStruct | None = st
+        while cur is not None:
+            chain.append(cur)
+            if cur.extends and cur.extends not in self.structs:
+                raise GenError(f"{cur.series}/{cur.name} extends unknown {cur.extends}")
+            cur = self.structs.get(cur.extends) if cur.extends else None
+        out = []
+        for s in reversed(chain):
+            out.extend(s.fields)
+        return out
+
+    def module_deps(self, m: Mdm) -> set[str]:
+        deps = set()
+        for s in m.structs:
+            refs = [s.extends] if s.extends else []
+            refs += [f.type for f in s.fields if f.type not in PRIMITIVES]
+            for r in refs:
+                owner = self.structs.get(r) or self.enums.get(r)
+                if owner is None:
+                    raise GenError(f"{m.series}/{s.name} refers to unknown type {r}")
+                if owner.series != m.series:
+                    deps.add(owner.series)
+        return deps
+
+    def module_order(self) -> list[Mdm]:
+        graph = {m.series: self.module_deps(m) for m in self.mdms}
+        try:
+            order = list(TopologicalSorter(graph).static_order())
+        except CycleError as exc:
+            raise GenError(f"series depend on each other in a cycle: {exc.args[1]}") from exc
+        return [self.mdm_of[s] for s in order]
+
+
+def _struct_order(m: Mdm, model: Model) -> list[MdmStruct]:
+    """MDM order, except that a base class always comes before its subclasses."""
+    local = {s.name for s in m.structs}
+    done: set[str] = set()
+    ordered: list[MdmStruct] = []
+    pending = list(m.structs)
+    while pending:
+        ready = next(s for s in pending if s.extends not in local or s.extends in done)
+        pending.remove(ready)
+        ordered.append(ready)
+        done.add(ready.name)
+    return ordered
+
+
+def _ref(model: Model, name: str, here: str) -> str:
+    owner = model.structs.get(name) or model.enums.get(name)
+    return name if owner.series == here else f"{owner.series.lower()}.{name}"
+
+
+def _primitive_default(f: MdmField) -> str:
+    py = PRIMITIVES[f.type]
+    text = f.default
+    if text is None:
+        return {"bool": "False", "int": "0", "float": "0.0", "str": '""'}[py]
+    if py == "bool":
+        return "True" if text.strip().lower() == "true" else "False"
+    if py == "int":
+        return str(int(float(text)))
+    if py == "float":
+        return repr(float(text))
+    return repr(text)
+
+
+def _annotation_and_default(model: Model, f: MdmField, here: str) -> tuple[str, str]:
+    if f.type in PRIMITIVES:
+        base = PRIMITIVES[f.type]
+    else:
+        base = _ref(model, f.type, here)
+    if f.array:
+        if f.length:
+            if f.type in model.enums:
+                item = _enum_default(model, f, here)
+            else:
+                item = _primitive_default(MdmField(**{**vars(f), "default": None}))
+            return f"list[{base}]", f"field(default_factory=lambda: [{item}] * {f.length})"
+        return f"list[{base}]", "field(default_factory=list)"
+    if f.type in model.structs:
+        if f.optional or (f.default or "").strip() == "null":
+            return f"{base} | None", "None"
+        return base, f"field(default_factory={base})"
+    if f.type in model.enums:
+        return base, _enum_default(model, f, here)
+    return base, _primitive_default(f)
+
+
+def _enum_default(model: Model, f: MdmField, here: str) -> str:
+    enum = model.enums[f.type]
+    names = [n for n, _ in enum.entries]
+    text = (f.default or "").strip()
+    chosen = text if text in names else names[0]
+    return f"{_ref(model, f.type, here)}.{chosen}"
+
+
+def _field_spec(model: Model, f: MdmField) -> str:
+    if f.type in PRIMITIVES:
+        kind, type_ = "prim", f.type
+    else:
+        kind = "struct" if f.type in model.structs else "enum"
+        type_ = model.full_name(f.type)
+    args = [repr(f.name), repr(kind), repr(type_)]
+    if f.array:
+        args.append("array=True")
+    if f.length:
+        args.append(f"length={f.length}")
+    if kind == "struct" and (f.optional or (f.default or "").strip() == "null"):
+        args.append("optional=True")
+    return f"FieldSpec({', '.join(args)})"
+
+
+def render_module(model: Model, m: Mdm) -> str:
+    deps = sorted(model.module_deps(m))
+    ns = m.namespace.replace("/", ".")
+    out = [
+        f'"""LMCP series {m.series} ({ns}, version {m.version}).',
+        "",
+        "Generated by tools/gen_lmcp.py from the MDM; do not edit by hand.",
+        '"""',
+        "",
+        "from __future__ import annotations",
+        "",
+        "from dataclasses import dataclass, field",
+        "",
+    ]
+    if deps:
+        out.append(f"from services.messages import {', '.join(d.lower() for d in deps)}")
+    used = ["FieldSpec"] + (["LmcpEnum"] if m.enums else [])
+    if any(s.extends is None for s in m.structs):
+        used.append("LmcpObject")
+    out.append(f"from services.messages.model import {', '.join(used)}")
+    out += ["", f'SERIES = "{m.series}"', f'NAMESPACE = "{ns}"', f"VERSION = {m.version}", ""]
+    for e in m.enums:
+        out += ["", f"class {e.name}(LmcpEnum):"]
+        out += [f"    {n} = {v}" for n, v in e.entries]
+        out += ["", "", f'{e.name}.LMCP_FULL_NAME = "{ns}.{e.name}"', ""]
+    for s in _struct_order(m, model):
+        base = _ref(model, s.extends, m.series) if s.extends else "LmcpObject"
+        out += ["", "@dataclass(eq=True, kw_only=True, slots=True)", f"class {s.name}({base}):"]
+        out += [
+            f'    LMCP_SERIES = "{m.series}"',
+            f'    LMCP_NAME = "{s.name}"',
+            f'    LMCP_FULL_NAME = "{ns}.{s.name}"',
+            f"    LMCP_TYPE_ID = {s.type_id}",
+        ]
+        for f in s.fields:
+            ann, default = _annotation_and_default(model, f, m.series)
+            out.append(f"    {f.name}: {ann} = {default}")
+        out += [""]
+        specs = [_field_spec(model, f) for f in model.all_fields(s)]
+        if specs:
+            out.append(f"{s.name}.LMCP_FIELDS = (")
+            out += [f"    {sp}," for sp in specs]
+            out.append(")")
+        else:
+            out.append(f"{s.name}.LMCP_FIELDS = ()")
+        out.append("")
+    if not any("field(" in line for line in out):
+        out = [line.replace("dataclass, field", "dataclass") for line in out]
+    names = [e.name for e in m.enums] + [s.name for s in m.structs]
+    out += ["", "__all__ = ["] + [f'    "{n}",' for n in names] + ["]", ""]
+    return "\n".join(out)
+
+
+def render_series(order: list[Mdm]) -> str:
+    out = [
+        '"""The generated LMCP series modules, in dependency order.',
+        "",
+        "Generated by tools/gen_lmcp.py; do not edit by hand.",
+        '"""',
+        "",
+        "from services.messages import " + ", ".join(sorted(m.module for m in order)),
+        "",
+        "SERIES_MODULES = (" + ", ".join(m.module for m in order) + ",)",
+        "",
+    ]
+    return "\n".join(out)
+
+
+def ruff_format(text: str, name: str) -> str:
+    """Lay the code out as the project's formatter would, so `ruff format` leaves it alone."""
+    try:
+        done = subprocess.run(
+            [sys.executable, "-m", "ruff", "format", "--stdin-filename", name, "-"],
+            input=text,
+            capture_output=True,
+            text=True,
+            cwd=ROOT,
+            check=False,
+        )
+    except OSError as exc:
+        raise GenError(f"cannot run ruff to format {name}: {exc}") from exc
+    if done.returncode != 0:
+        raise GenError(f"ruff could not format {name}: {done.stderr.strip()}")
+    return done.stdout
+
+
+def generate(mdm_dir: Path) -> dict[str, str]:
+    """Return {file name: text} for every generated module."""
+    files = sorted(mdm_dir.glob("*.xml"))
+    if not files:
+        raise GenError(f"{mdm_dir}: no MDM files (*.xml)")
+    model = Model([parse_mdm(p) for p in files])
+    order = model.module_order()
+    out = {f"{m.module}.py": render_module(model, m) for m in order}
+    out["series.py"] = render_series(order)
+    return {name: ruff_format(text, f"services/messages/{name}") for name, text in out.items()}
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--mdm-dir", type=Path, default=DEFAULT_MDM_DIR)
+    ap.add_argument("--out-dir", type=Path, default=DEFAULT_OUT_DIR)
+    ap.add_argument("--check", action="store_true", help="exit 1 if the files are out of date")
+    args = ap.parse_args(argv)
+    try:
+        files = generate(args.mdm_dir)
+    except (GenError, OSError) as exc:
+        print(f"gen_lmcp: {exc}", file=sys.stderr)
+        return 2
+    stale = []
+    for name, text in files.items():
+        path = args.out_dir / name
+        old = path.read_text() if path.exists() else None
+        if old != text:
+            stale.append(name)
+            if not args.check:
+                path.write_text(text)
+    if args.check and stale:
+        print("gen_lmcp: out of date: " + ", ".join(stale), file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
