@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from services.geometry.frame import LocalFrame
+
 
 @dataclass
 class ScenarioContext:
@@ -13,3 +15,4 @@ class ScenarioContext:
     entity_id: int = 100
     entity_type: str = "Aircraft"
     base_dir: Path = field(default_factory=Path.cwd)
+    frame: LocalFrame = field(default_factory=lambda: LocalFrame(0.0, 0.0))

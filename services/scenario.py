@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from services.context import ScenarioContext
+from services.geometry.frame import LocalFrame
 from services.messages import LmcpError, LmcpObject, cmasi, impact, read_xml, uxtask
 from services.messages.lmcp_xml import strip_hash_lines
 
@@ -80,9 +81,29 @@ def schedule_in_order(items: list[tuple[LmcpObject, str]]) -> list[ScheduledMess
     return out
 
 
+def _locations(obj: object):
+    """Every Location3D inside an LMCP object, depth first."""
+    if isinstance(obj, cmasi.Location3D):
+        yield obj
+    if isinstance(obj, LmcpObject):
+        for spec in obj.LMCP_FIELDS:
+            if spec.kind == "struct":
+                value = getattr(obj, spec.name)
+                for item in value if spec.array else (value,):
+                    yield from _locations(item)
+
+
 def load_scenario(path: str | Path) -> Scenario:
-    """Load a cfg file, an AMASE scenario file or a message folder (see DESIGN.md ▶ CLI)."""
-    p = Path(path)
+    """Load a cfg file, an AMASE scenario file or a message folder (see DESIGN.md ▶ CLI).
+
+    The scenario's local frame is centred on everything its messages locate."""
+    scenario = _load_any(Path(path))
+    points = [(loc.Latitude, loc.Longitude) for m in scenario.messages for loc in _locations(m.msg)]
+    scenario.context.frame = LocalFrame.around(points)
+    return scenario
+
+
+def _load_any(p: Path) -> Scenario:
     if not p.exists():
         raise ScenarioError(f"{p}: no such file or folder")
     if p.is_dir():
