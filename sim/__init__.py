@@ -1,0 +1,71 @@
+"""Simulated fixed-wing aircraft: JSBSim flight dynamics, an autopilot, and a MAVLink 2 endpoint
+that behaves like a real autopilot. MAVLink over UDP loopback is the only interface; this package
+imports stdlib, numpy, jsbsim, pymavlink and vehicles/ only (never gcs or services).
+
+Public API (sim.runner):
+    SimRunner(aircraft: Sequence[vehicles.VehicleSpec], gcs_host="127.0.0.1", gcs_port=14550,
+              speedup=1.0)
+        One process, several aircraft stepped in lock-step. speedup X paces sim time at X times
+        wall time; 0 = unpaced. Raises ValueError (duplicate sysid, no initial position, bad
+        speed-up, unknown JSBSim model) or OSError (port in use).
+        .start() / .stop()      run in a background thread / stop it and close the sockets
+        .run_until(stop: threading.Event | None = None, duration: float | None = None)
+                                run in the calling thread until stop is set or duration sim-s
+        .ports -> {sysid: udp_port}, .vehicle(sysid) -> SimVehicle, .sim_time, .wall_time
+        usable as a context manager (stop on exit)
+    SimProcess(aircraft, gcs_port=14550, speedup=1.0, duration=None, ready_timeout=30.0)
+        The same aircraft in a child `python -m sim` process (specs passed as temporary TOML
+        files). .pid, .ports {sysid: port}, .stop() (SIGTERM, then SIGKILL), .kill(); context
+        manager.
+    main(argv: list[str] | None) -> int
+        `python -m sim --vehicle FILE... [--port P] [--speedup X] [--duration S]`; prints one
+        "SIM READY id=.. sysid=.. port=.. gcs=127.0.0.1:P" line per aircraft; exit 2 with a
+        one-line error on bad input; Ctrl-C or SIGTERM = clean shutdown, exit 0.
+    build_parser(prog) -> argparse.ArgumentParser   the options above, for reuse.
+    Build specs in memory with vehicles.from_scenario_values(...) or vehicles.default_spec(id).
+
+The vehicle as seen over MAVLink (sim.vehicle.SimVehicle):
+    * One MAVLink system per aircraft: sysid = vehicles.VehicleSpec.mavlink_sysid (the vehicle
+      ID in 1..250, else 1 + (ID - 1) mod 250), component 1, own UDP port on 127.0.0.1, sending
+      to 127.0.0.1:P and answering every loopback address that sends it valid MAVLink.
+    * Identity: MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA; HEARTBEAT custom_mode uses
+      ArduPlane numbers: AUTO 10, RTL 11, LOITER 12, GUIDED 15 (CIRCLE 1 is taken as LOITER).
+      mavsdk decodes these as MISSION / RETURN_TO_LAUNCH / HOLD / ..., MAVProxy by name.
+    * Starts in the air, armed, in LOITER (circling through its initial position). Arming is
+      accepted; a normal disarm in flight is DENIED, a forced one (param2 21196) pauses the
+      mission. Mode changes: DO_SET_MODE (base flags + custom mode), SET_MODE, MISSION_START.
+    * Mission protocol for MISSION, FENCE and RALLY lists (sim.mission_server): item timeout
+      250 ms (first item 1500 ms), 5 retries then MISSION_ACK OPERATION_CANCELLED; out-of-order
+      and duplicate items are re-requested; MISSION_COUNT from the same GCS restarts an upload,
+      from another GCS is DENIED; error ACKs keep the old list; count 0 or MISSION_CLEAR_ALL
+      clears. Seq 0 is an ordinary item (no ArduPilot home item).
+    * Items: NAV_WAYPOINT (param2 acceptance radius, 0 = WP_RADIUS), NAV_LOITER_UNLIM/TURNS/TIME
+      (param3 radius, sign = direction, never tighter than 1.1 turn radii), DO_CHANGE_SPEED,
+      DO_JUMP, NAV_RETURN_TO_LAUNCH; frames 5/6 (and 0/3); relative altitudes are above home =
+      the launch altitude. A waypoint counts as reached inside its acceptance radius or when the
+      aircraft passes the line through it square to the leg. MISSION_ITEM_REACHED for each item
+      done; MISSION_CURRENT at 1 Hz and on change, with seq = total once the mission is
+      complete; the aircraft then circles the last waypoint (or home after an RTL item).
+    * Fence: FENCE_POLYGON_VERTEX_INCLUSION/EXCLUSION (param1 vertex count), FENCE_CIRCLE_*
+      (param1 radius), FENCE_RETURN_POINT. Breach = inside any exclusion zone, or outside every
+      inclusion zone. FENCE_STATUS at 1 Hz and on change, STATUSTEXT on a breach; FENCE_ACTION
+      0 report, 1 RTL, 6 GUIDED to the return point (else home); FENCE_ENABLE 0 turns it off.
+    * Commands (COMMAND_LONG and COMMAND_INT, each with COMMAND_ACK): COMPONENT_ARM_DISARM,
+      DO_SET_MODE, MISSION_START, DO_SET_MISSION_CURRENT, DO_CHANGE_SPEED, DO_REPOSITION
+      (COMMAND_INT by frame; COMMAND_LONG altitude is MSL) -> GUIDED circle, NAV_RETURN_TO_LAUNCH,
+      SET_MESSAGE_INTERVAL, GET_MESSAGE_INTERVAL, REQUEST_MESSAGE, GET_HOME_POSITION,
+      REQUEST_AUTOPILOT_CAPABILITIES; anything else is UNSUPPORTED. MISSION_SET_CURRENT too.
+    * Telemetry, intervals in sim seconds (sim.telemetry.DEFAULT_INTERVALS): HEARTBEAT 1,
+      GLOBAL_POSITION_INT 0.25, ATTITUDE 0.25, VFR_HUD 0.5, SYS_STATUS 1, BATTERY_STATUS 1,
+      SYSTEM_TIME 1 (time_boot_ms and time_unix_usec run on sim time), MISSION_CURRENT 1,
+      HOME_POSITION 5, FENCE_STATUS 1 (when a fence exists); EXTENDED_SYS_STATE and
+      AUTOPILOT_VERSION on request. time_boot_ms everywhere is sim time.
+    * Parameters (sim.params): PARAM_REQUEST_LIST/READ/SET over an ArduPlane-style table
+      (AIRSPEED_CRUISE, ROLL_LIMIT_DEG, WP_RADIUS, WP_LOITER_RAD, RTL_ALTITUDE, FENCE_ENABLE,
+      FENCE_ACTION, NAVL1_PERIOD, ...). Garbage, truncated and corrupt datagrams are dropped and
+      counted in SimVehicle.link.stats; they never raise.
+
+Inside: sim.fdm (JSBSim at 60 Hz, packaged J3Cub airframe by default), sim.control (bank/pitch
+inner loops, altitude and airspeed hold with airspeed priority), sim.guidance (L1 lateral
+guidance for lines and circles), sim.autopilot (modes and mission execution).
+"""

@@ -95,7 +95,7 @@ def _check(spec: VehicleSpec, where: str) -> VehicleSpec:
 
 
 def from_mapping(data: dict, where: str = "vehicle") -> VehicleSpec:
-    """Build a spec from a TOML-shaped dict: top-level spec keys plus an optional [initial] table."""
+    """Build a spec from a TOML-shaped dict: spec keys plus an optional [initial] table."""
     unknown = set(data) - _SPEC_FIELDS - {"initial"}
     if unknown:
         raise VehicleError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")

@@ -67,12 +67,20 @@ def test_mavproxy_loads_lists_arms_and_flies_the_mission(tmp_path):
     wpfile = tmp_path / "square.txt"
     wpfile.write_text("\n".join(lines) + "\n")
     cmd = [
-        sys.executable, str(MAVPROXY), f"--master=udpin:127.0.0.1:{port}",
-        f"--state-basedir={tmp_path}", "--default-modules=link,wp,param,mode,cmdlong,misc,arm",
+        sys.executable,
+        str(MAVPROXY),
+        f"--master=udpin:127.0.0.1:{port}",
+        f"--state-basedir={tmp_path}",
+        "--default-modules=link,wp,param,mode,cmdlong,misc,arm",
     ]
     mp = subprocess.Popen(
-        cmd, stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-        text=True, cwd=tmp_path, env=dict(os.environ, MAVLINK20="1"),
+        cmd,
+        stdin=subprocess.PIPE,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        cwd=tmp_path,
+        env=dict(os.environ, MAVLINK20="1"),
     )
     console = _Console(mp)
     try:

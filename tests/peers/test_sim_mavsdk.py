@@ -38,9 +38,21 @@ def test_mavsdk_uploads_downloads_arms_starts_and_sees_progress_to_the_end():
     for i, (n, e) in enumerate(pts):
         lat, lon = f.to_latlon(n, e)
         items.append(
-            MissionItem(seq=i, frame=6, command=16, current=int(i == 0), autocontinue=1,
-                        param1=0, param2=30.0, param3=0, param4=math.nan,
-                        x=int(lat * 1e7), y=int(lon * 1e7), z=20.0, mission_type=0)
+            MissionItem(
+                seq=i,
+                frame=6,
+                command=16,
+                current=int(i == 0),
+                autocontinue=1,
+                param1=0,
+                param2=30.0,
+                param3=0,
+                param4=math.nan,
+                x=int(lat * 1e7),
+                y=int(lon * 1e7),
+                z=20.0,
+                mission_type=0,
+            )
         )
     with Mavsdk(Configuration.create_with_component_type(ComponentType.GROUND_STATION)) as m:
         m.add_any_connection(f"udpin://127.0.0.1:{port}")

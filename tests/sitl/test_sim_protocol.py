@@ -184,8 +184,11 @@ def test_commands_are_acknowledged_and_take_effect(rig):
     from sim.geo import LocalFrame
 
     lat, lon = LocalFrame(v.spec.initial.lat_deg, v.spec.initial.lon_deg).to_latlon(0, 2000)
-    gcs.send(gcs.mav.command_int_encode(gcs.target, 1, 6, 192, 0, 0, -1, 1, 0, 0,
-                                        int(lat * 1e7), int(lon * 1e7), 50.0))
+    gcs.send(
+        gcs.mav.command_int_encode(
+            gcs.target, 1, 6, 192, 0, 0, -1, 1, 0, 0, int(lat * 1e7), int(lon * 1e7), 50.0
+        )
+    )
     ack = gcs.wait("COMMAND_ACK", 3.0, lambda m: m.command == 192)
     assert ack.result == mavlink.MAV_RESULT_ACCEPTED
     hb = gcs.wait("HEARTBEAT", 3.0, lambda m: m.custom_mode == 15)

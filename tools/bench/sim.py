@@ -44,16 +44,20 @@ def _square(v: SimVehicle, side: float) -> list[it.Item]:
     out = []
     for seq, (n, e) in enumerate([(side, 0), (side, side), (0, side), (0, 0)] * 3):
         lat, lon = v.frame.to_latlon(n, e)
-        out.append(it.Item(seq, 6, 16, 0, 1, 0, 30, 0, math.nan, round(lat * 1e7),
-                           round(lon * 1e7), 0.0, 0))
+        out.append(
+            it.Item(
+                seq, 6, 16, 0, 1, 0, 30, 0, math.nan, round(lat * 1e7), round(lon * 1e7), 0.0, 0
+            )
+        )
     return out
 
 
 def speed(n_aircraft: int, sim_seconds: float) -> float:
     """Real-time factor per aircraft with n aircraft in one process, unpaced, flying squares."""
     sink = _sink()
-    runner = SimRunner([_spec(i) for i in range(n_aircraft)], gcs_port=sink.getsockname()[1],
-                       speedup=0.0)
+    runner = SimRunner(
+        [_spec(i) for i in range(n_aircraft)], gcs_port=sink.getsockname()[1], speedup=0.0
+    )
     for v in runner.vehicles:
         v.autopilot.set_mission(_square(v, 2000))
         v.autopilot.set_mode(MODE_AUTO)
@@ -62,8 +66,10 @@ def speed(n_aircraft: int, sim_seconds: float) -> float:
     sent = sum(v.link.stats.tx_messages for v in runner.vehicles)
     runner.close()
     sink.close()
-    print(f"  {n_aircraft:2d} aircraft: {factor:7.1f}x real time each "
-          f"({runner.sim_time:.0f} sim-s in {runner.wall_time:.2f} wall-s, {sent} msgs sent)")
+    print(
+        f"  {n_aircraft:2d} aircraft: {factor:7.1f}x real time each "
+        f"({runner.sim_time:.0f} sim-s in {runner.wall_time:.2f} wall-s, {sent} msgs sent)"
+    )
     return factor
 
 
@@ -85,8 +91,10 @@ def crosstrack(sim_seconds: float) -> tuple[float, float]:
     v.close()
     sink.close()
     mean, worst = statistics.fmean(errors), max(errors)
-    print(f"  cross-track after settling: mean {mean:.2f} m, max {worst:.2f} m "
-          f"({len(errors)} samples at 30 Hz)")
+    print(
+        f"  cross-track after settling: mean {mean:.2f} m, max {worst:.2f} m "
+        f"({len(errors)} samples at 30 Hz)"
+    )
     return mean, worst
 
 
@@ -110,8 +118,10 @@ def speed_range(commands: list[float]) -> None:
                 pitch.append(math.degrees(s.pitch))
         v.close()
         ok = abs(statistics.fmean(speeds) - cmd) < 0.5 and max(alts) < 3.0 and max(thr) < 0.99
-        print(f"  {cmd:7.1f}  {statistics.fmean(speeds):9.2f}  {max(alts):9.2f}  "
-              f"{statistics.fmean(thr):8.2f}  {statistics.fmean(pitch):9.2f}  {'yes' if ok else 'NO'}")
+        print(
+            f"  {cmd:7.1f}  {statistics.fmean(speeds):9.2f}  {max(alts):9.2f}  "
+            f"{statistics.fmean(thr):8.2f}  {statistics.fmean(pitch):9.2f}  {'yes' if ok else 'NO'}"
+        )
     sink.close()
 
 
