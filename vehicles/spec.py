@@ -211,10 +211,13 @@ def from_scenario_values(
 ) -> VehicleSpec:
     """Map a scenario vehicle (AirVehicleConfiguration + AirVehicleState as plain numbers) to a
     simulated aircraft: the default airframe carrying the scenario's envelope and start state.
-    alt_m is MSL; the scenario's nominal speed becomes the cruise speed."""
+    alt_m is MSL; the scenario's nominal speed becomes the cruise speed; speeds below the
+    airframe's min_speed_mps are raised to it."""
     spec = base if base is not None else default_spec(id)
-    cruise = nominal_speed_mps or airspeed_mps or spec.cruise_speed_mps
-    lo = min_speed_mps if min_speed_mps else min(spec.min_speed_mps, cruise)
+    # The airframe's own minimum is a floor: below it the model cannot hold altitude.
+    floor = spec.min_speed_mps
+    cruise = max(nominal_speed_mps or airspeed_mps or spec.cruise_speed_mps, floor)
+    lo = max(min_speed_mps, floor) if min_speed_mps else floor
     hi = max_speed_mps if max_speed_mps else max(spec.max_speed_mps, cruise)
     values: dict[str, object] = dict(
         id=int(id),

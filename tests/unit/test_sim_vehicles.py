@@ -77,3 +77,12 @@ def test_bad_files_raise_one_line_errors_naming_the_file(tmp_path, text, problem
 def test_missing_file(tmp_path):
     with pytest.raises(VehicleError, match="no such file"):
         vehicles.load(tmp_path / "nope.toml")
+
+
+def test_scenario_speeds_below_the_airframe_minimum_are_raised():
+    floor = vehicles.default_spec().min_speed_mps
+    spec = vehicles.from_scenario_values(
+        1, 25.0, -80.0, 100.0, nominal_speed_mps=12.0, min_speed_mps=10.0, max_speed_mps=30.0
+    )
+    assert spec.min_speed_mps == floor and spec.cruise_speed_mps == floor
+    assert spec.max_speed_mps == 30.0
