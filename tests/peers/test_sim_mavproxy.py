@@ -34,7 +34,8 @@ class _Console:
         self.proc = proc
         self.lines: list[str] = []
 
-    def expect(self, text: str, timeout: float) -> str:
+    def expect(self, text: str | tuple[str, ...], timeout: float) -> str:
+        wanted = (text,) if isinstance(text, str) else text
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             ready, _, _ = select.select([self.proc.stdout], [], [], 0.2)
@@ -43,7 +44,7 @@ class _Console:
                 if not line:
                     break
                 self.lines.append(line.rstrip())
-                if text in line:
+                if any(w in line for w in wanted):
                     return line
         raise AssertionError(f"MAVProxy never printed {text!r}; last lines: {self.lines[-15:]}")
 
@@ -88,7 +89,9 @@ def test_mavproxy_loads_lists_arms_and_flies_the_mission(tmp_path):
             console.expect("Detected vehicle 9:1", 20)
             console.expect("Received 14 parameters", 20)  # the parameter fetch completes
             console.send(f"wp load {wpfile}")
-            console.expect("Got MISSION_ACK: TYPE_MISSION: ACCEPTED", 15)
+            # MAVProxy does not always echo the ACK; the vehicle's statustext and the
+            # download below show that the upload was accepted either way
+            console.expect(("Got MISSION_ACK: TYPE_MISSION: ACCEPTED", "Mission accepted"), 15)
             console.send("wp list")
             console.expect("Saved 3 waypoints", 15)
             listed = [ln for ln in console.lines if ln.startswith("16 6 ")]
