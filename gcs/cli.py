@@ -62,6 +62,20 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_sim(args: argparse.Namespace) -> int:
+    import vehicles
+    from gcs.scenario_vehicles import sim_specs
+    from sim.runner import serve
+
+    if (args.scenario is None) == (not args.vehicle):
+        raise CliError("give either a SCENARIO or --vehicle FILE…, not both or neither")
+    if args.vehicle:
+        specs = [vehicles.load(f) for f in args.vehicle]
+    else:
+        specs = sim_specs(load_scenario(args.scenario))
+    return serve(specs, args.port, args.speedup, args.duration, prog="gcs sim")
+
+
 def _not_built(name: str, issue: int):
     def run(args: argparse.Namespace) -> int:
         raise CliError(f"not built yet (tracked in issue #{issue})")
@@ -89,8 +103,34 @@ def make_parser() -> argparse.ArgumentParser:
     f.set_defaults(func=_not_built("fly", 6))
 
     s = sub.add_parser("sim", help="run only the simulated aircraft, for an external GCS")
-    s.add_argument("scenario", nargs="?")
-    s.set_defaults(func=_not_built("sim", 5))
+    s.add_argument("scenario", nargs="?", help="scenario whose air vehicles to simulate")
+    s.add_argument(
+        "--vehicle",
+        nargs="+",
+        action="extend",
+        metavar="FILE",
+        default=[],
+        help="vehicle definition TOML file(s) instead of a scenario",
+    )
+    s.add_argument(
+        "--port",
+        type=int,
+        default=14550,
+        help="ground station UDP port on 127.0.0.1 (default 14550)",
+    )
+    s.add_argument(
+        "--speedup",
+        type=float,
+        default=1.0,
+        help="sim seconds per wall second; 0 = unpaced (default 1)",
+    )
+    s.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        help="stop after this many sim seconds (default: until Ctrl-C)",
+    )
+    s.set_defaults(func=cmd_sim)
 
     c = sub.add_parser("connect", help="fly a scenario with external MAVLink vehicles")
     c.add_argument("targets", nargs="+", metavar="URL… SCENARIO")
@@ -109,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
             return EXIT_USAGE
     try:
         return args.func(args)
-    except (CliError, ScenarioError, LmcpError, ConfigError) as exc:
+    except (CliError, ScenarioError, LmcpError, ConfigError, ValueError) as exc:
         print(f"gcs {args.command}: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

@@ -174,27 +174,40 @@ def build_parser(prog: str = "sim") -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     """`python -m sim --vehicle FILE... [--port P] [--speedup X] [--duration S]`."""
     args = build_parser().parse_args(argv)
-    if not 1 <= args.port <= 65535:
-        return _fail(f"--port {args.port} is not a UDP port")
-    if not (args.speedup >= 0 and math.isfinite(args.speedup)):
-        return _fail(f"--speedup {args.speedup} must be >= 0 (0 = unpaced)")
-    if args.duration is not None and not args.duration > 0:
-        return _fail(f"--duration {args.duration} must be > 0")
     try:
         specs = [vehicles.load(f) for f in args.vehicle]
-        runner = SimRunner(specs, gcs_port=args.port, speedup=args.speedup)
-    except (VehicleError, ValueError, OSError) as exc:
+    except VehicleError as exc:
         return _fail(str(exc))
+    return serve(specs, args.port, args.speedup, args.duration)
+
+
+def serve(
+    specs: Sequence[VehicleSpec],
+    port: int = 14550,
+    speedup: float = 1.0,
+    duration: float | None = None,
+    prog: str = "sim",
+) -> int:
+    """Fly ``specs`` in this process until Ctrl-C, SIGTERM or ``duration`` sim-s; exit status."""
+    if not 1 <= port <= 65535:
+        return _fail(f"--port {port} is not a UDP port", prog)
+    if not (speedup >= 0 and math.isfinite(speedup)):
+        return _fail(f"--speedup {speedup} must be >= 0 (0 = unpaced)", prog)
+    if duration is not None and not duration > 0:
+        return _fail(f"--duration {duration} must be > 0", prog)
+    try:
+        runner = SimRunner(specs, gcs_port=port, speedup=speedup)
+    except (VehicleError, ValueError, OSError) as exc:
+        return _fail(str(exc), prog)
     stop = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
     try:
         for v in runner.vehicles:
             print(
-                f"{READY_PREFIX} id={v.spec.id} sysid={v.sysid} port={v.port} "
-                f"gcs=127.0.0.1:{args.port}",
+                f"{READY_PREFIX} id={v.spec.id} sysid={v.sysid} port={v.port} gcs=127.0.0.1:{port}",
                 flush=True,
             )
-        runner.run_until(stop, args.duration)
+        runner.run_until(stop, duration)
     except KeyboardInterrupt:
         pass
     finally:
@@ -203,8 +216,8 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def _fail(message: str) -> int:
-    sys.stderr.write(f"sim: error: {message}\n")
+def _fail(message: str, prog: str = "sim") -> int:
+    sys.stderr.write(f"{prog}: error: {message}\n")
     return 2
 
 
