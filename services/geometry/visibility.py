@@ -1,0 +1,311 @@
+"""Shortest paths through an OperatingRegion: a reduced visibility graph over its free space.
+
+The free space is the union of the keep-in zones (the whole plane if there are none) minus the
+keep-out zones, shrunk by a small clearance so that the straight segments of a route stay a little
+away from every zone edge. Only corners where the free space is reflex can lie on a shortest path,
+and only segments tangent to the obstacles at both ends are needed, so the graph keeps just those
+(the classic reduced visibility graph): the result is the exact shortest path of the shrunk free
+space, with far fewer visibility tests. Node-to-node distances are precomputed once per region.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import networkx as nx
+import numpy as np
+import shapely
+import shapely.ops
+from shapely.geometry import Polygon
+from shapely.geometry.base import BaseGeometry
+
+from services.geometry.zones import grow
+
+EPS = 1e-3  # m: tolerance of the visibility test (a segment may touch the free-space boundary)
+SIMPLIFY = 1e-2  # m: near-duplicate and collinear vertices closer than this are merged
+CACHE_POINTS = 8192
+
+
+@dataclass
+class Route:
+    """A planned leg: planar points (east, north) from start to end and their length in metres."""
+
+    points: list[tuple[float, float]]
+    length: float
+
+
+@dataclass
+class NoRoute:
+    """Why a leg has no route (start or end forbidden, or not connected)."""
+
+    reason: str
+
+
+@dataclass
+class _Nodes:
+    xy: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    prev: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    next: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+
+    def __post_init__(self) -> None:
+        self.to_prev = self.prev - self.xy
+        self.to_next = self.next - self.xy
+        self.arm = np.hypot(*self.to_prev.T) * np.hypot(*self.to_next.T)
+
+
+def _polygons(geom: BaseGeometry | None) -> list[Polygon]:
+    if geom is None or geom.is_empty:
+        return []
+    if isinstance(geom, Polygon):
+        return [geom]
+    return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+
+
+def _corners(polys: list[Polygon], left_turns: bool) -> _Nodes:
+    """Ring vertices turning the given way (rings oriented with the kept side on their left)."""
+    xy, prev, nxt = [], [], []
+    for poly in polys:
+        poly = shapely.geometry.polygon.orient(poly, 1.0)
+        for ring in (poly.exterior, *poly.interiors):
+            c = np.asarray(ring.coords)[:-1]
+            if len(c) < 3:
+                continue
+            p, n = np.roll(c, 1, axis=0), np.roll(c, -1, axis=0)
+            turn = _cross(c - p, n - c)
+            scale = np.linalg.norm(c - p, axis=1) * np.linalg.norm(n - c, axis=1)
+            mask = turn > 1e-9 * scale if left_turns else turn < -1e-9 * scale
+            xy.append(c[mask])
+            prev.append(p[mask])
+            nxt.append(n[mask])
+    if not xy:
+        return _Nodes()
+    return _Nodes(np.concatenate(xy), np.concatenate(prev), np.concatenate(nxt))
+
+
+class VisibilityMap:
+    """Free space of one OperatingRegion with its reduced visibility graph and distance table."""
+
+    def __init__(
+        self,
+        keep_ins: Sequence[Polygon] = (),
+        keep_outs: Sequence[Polygon] = (),
+        clearance: float = 1.0,
+    ):
+        self.clearance = max(0.0, float(clearance))
+        allowed = shapely.unary_union(list(keep_ins)) if keep_ins else None
+        blocked = shapely.unary_union(list(keep_outs)) if keep_outs else None
+        self.bounded = allowed is not None
+        self.allowed, self.blocked = allowed, blocked
+        plan_blocked = grow(blocked, self.clearance) if blocked is not None else None
+        if self.bounded:
+            free = grow(allowed, -self.clearance)
+            if plan_blocked is not None:
+                free = free.difference(plan_blocked)
+            free = shapely.simplify(free, SIMPLIFY, preserve_topology=True)
+            self._free = free
+            pieces = _polygons(free)
+            outer = shapely.unary_union([Polygon(p.exterior) for p in pieces])
+            holes = [Polygon(r) for p in pieces for r in p.interiors]
+            self._outer = outer.buffer(EPS, join_style="mitre")
+            self._test = grow(shapely.unary_union(holes), -EPS) if holes else None
+            self.nodes = _corners(pieces, left_turns=False)
+        else:
+            self._free = None
+            self._outer = None
+            if plan_blocked is not None:
+                plan_blocked = shapely.simplify(plan_blocked, SIMPLIFY, preserve_topology=True)
+                self._test = grow(plan_blocked, -EPS)
+            else:
+                self._test = None
+            self.nodes = _corners(_polygons(plan_blocked), left_turns=True)
+        self._plan_blocked = plan_blocked
+        guard = self.clearance / 2.0
+        self._guard_in = grow(allowed, -guard) if allowed is not None else None
+        self._guard_out = grow(blocked, guard) if blocked is not None else None
+        for g in (allowed, blocked, self._test, self._outer, self._guard_in, self._guard_out):
+            if g is not None:
+                shapely.prepare(g)
+        self.graph = self._build_graph()
+        n = len(self.nodes.xy)
+        order = list(range(n))
+        self.dist = (
+            nx.floyd_warshall_numpy(self.graph, nodelist=order, weight="weight")
+            if n
+            else np.zeros((0, 0))
+        )
+        self._adj = []
+        for i in range(n):
+            nbrs = np.array(sorted(self.graph[i]), dtype=int)
+            weights = np.array([self.graph[i][j]["weight"] for j in nbrs.tolist()])
+            self._adj.append((nbrs, weights))
+        self._cache: dict[tuple[float, float], list] = {}
+
+    # -- visibility ---------------------------------------------------------------------------
+    def clear(self, lines: np.ndarray) -> np.ndarray:
+        """For each LineString, True if it stays in the (clearance-shrunk) free space."""
+        ok = np.ones(len(lines), dtype=bool)
+        if self._outer is not None:
+            ok &= shapely.covers(self._outer, lines)
+        if self._test is not None:
+            ok[ok] = ~shapely.intersects(self._test, lines[ok])
+        return ok
+
+    def safe(self, points: Sequence[tuple[float, float]]) -> bool:
+        """True if a polyline keeps half the clearance from every real zone edge (the test a
+        smoothed route must pass)."""
+        line = shapely.linestrings(np.asarray(points, dtype=float))
+        if self._guard_in is not None and not shapely.covers(self._guard_in, line):
+            return False
+        return self._guard_out is None or not shapely.intersects(self._guard_out, line)
+
+    def _build_graph(self) -> nx.Graph:
+        nodes = self.nodes
+        n = len(nodes.xy)
+        g = nx.Graph()
+        g.add_nodes_from(range(n))
+        if n < 2:
+            return g
+        i, j = np.triu_indices(n, k=1)
+        keep = _tangent(nodes, i, nodes.xy[j]) & _tangent(nodes, j, nodes.xy[i])
+        i, j = i[keep], j[keep]
+        lines = shapely.linestrings(np.stack([nodes.xy[i], nodes.xy[j]], axis=1))
+        ok = self.clear(lines)
+        i, j = i[ok], j[ok]
+        w = np.hypot(*(nodes.xy[i] - nodes.xy[j]).T)
+        g.add_weighted_edges_from(zip(i.tolist(), j.tolist(), w.tolist(), strict=True))
+        return g
+
+    def _candidates(self, p: np.ndarray) -> list:
+        """Graph nodes a point might see along a segment tangent at the node: their indices,
+        distances and a visibility memo (-1 unknown, 0 hidden, 1 seen), kept per point."""
+        key = (round(float(p[0]), 3), round(float(p[1]), 3))
+        hit = self._cache.get(key)
+        if hit is not None:
+            return hit
+        cand = np.flatnonzero(_tangent(self.nodes, np.arange(len(self.nodes.xy)), p))
+        entry = [cand, np.hypot(*(self.nodes.xy[cand] - p).T), np.full(len(cand), -1, np.int8)]
+        if len(self._cache) >= CACHE_POINTS:
+            self._cache.pop(next(iter(self._cache)))
+        self._cache[key] = entry
+        return entry
+
+    def _sees(self, p: np.ndarray, entry: list, rows: np.ndarray) -> np.ndarray:
+        """Visibility of the candidate nodes ``rows`` from p, tested once and remembered."""
+        cand, _, seen = entry
+        todo = rows[seen[rows] < 0]
+        if len(todo):
+            ends = self.nodes.xy[cand[todo]]
+            lines = shapely.linestrings(np.stack([np.broadcast_to(p, ends.shape), ends], axis=1))
+            seen[todo] = self.clear(lines)
+        return seen[rows] == 1
+
+    def _best_pair(self, sa: np.ndarray, ea: np.ndarray) -> tuple[int, int] | None:
+        """The visible (entry node, exit node) pair of least total length, testing visibility
+        lazily in order of increasing length (most legs need only a few tests)."""
+        su, sv = self._candidates(sa), self._candidates(ea)
+        if not len(su[0]) or not len(sv[0]):
+            return None
+        total = su[1][:, None] + self.dist[np.ix_(su[0], sv[0])] + sv[1][None, :]
+        batch = 4
+        while True:
+            flat = total.ravel()
+            k = int(np.argmin(flat))
+            if not math.isfinite(flat[k]):
+                return None
+            a, b = divmod(k, total.shape[1])
+            rows_best = np.argsort(total.min(axis=1), kind="stable")[:batch]
+            cols_best = np.argsort(total.min(axis=0), kind="stable")[:batch]
+            rows = np.unique(np.append(rows_best, a))
+            cols = np.unique(np.append(cols_best, b))
+            total[rows[~self._sees(sa, su, rows)], :] = np.inf
+            total[:, cols[~self._sees(ea, sv, cols)]] = np.inf
+            if math.isfinite(total[a, b]):
+                return int(su[0][a]), int(sv[0][b])
+            batch *= 2
+
+    # -- points -------------------------------------------------------------------------------
+    def forbidden(self, x: float, y: float) -> str | None:
+        """Why a point may not be flown through (inside a keep-out, outside the keep-ins)."""
+        pt = shapely.points(x, y)
+        if self.blocked is not None and shapely.contains_properly(self.blocked, pt):
+            return "inside a keep-out zone"
+        if self.allowed is not None and not shapely.covers(self.allowed, pt):
+            return "outside the keep-in zones"
+        return None
+
+    def _entry(self, x: float, y: float) -> tuple[float, float]:
+        """The point itself, or the nearest point of the planning free space if it lies in the
+        clearance band along a zone edge."""
+        pt = shapely.points(x, y)
+        if self.bounded:
+            if self._free.is_empty or self.clear(np.array([pt]))[0]:
+                return x, y
+            q = shapely.ops.nearest_points(self._free, pt)[0]
+        else:
+            if self._plan_blocked is None or not shapely.intersects(self._test, pt):
+                return x, y
+            q = shapely.ops.nearest_points(self._plan_blocked.boundary, pt)[0]
+        return q.x, q.y
+
+    # -- legs ---------------------------------------------------------------------------------
+    def route(self, start: tuple[float, float], end: tuple[float, float]) -> Route | NoRoute:
+        """Shortest path from start to end, or why there is none."""
+        for what, pt in (("start", start), ("end", end)):
+            why = self.forbidden(*pt)
+            if why:
+                return NoRoute(f"{what} point is {why}")
+        s, e = self._entry(*start), self._entry(*end)
+        sa, ea = np.array(s), np.array(e)
+        line = shapely.linestrings([[s, e]])
+        if self.clear(line)[0]:
+            middle: list[tuple[float, float]] = []
+        else:
+            pair = self._best_pair(sa, ea)
+            if pair is None:
+                return NoRoute("start and end are not connected in the operating region")
+            middle = [tuple(self.nodes.xy[v]) for v in self._node_path(*pair)]
+        pts = _dedupe([tuple(start), s, *middle, e, tuple(end)])
+        return Route(pts, path_length(pts))
+
+    def length(self, start: tuple[float, float], end: tuple[float, float]) -> float:
+        """Route length in metres, or -1 when there is none."""
+        r = self.route(start, end)
+        return r.length if isinstance(r, Route) else -1.0
+
+    def _node_path(self, u: int, v: int) -> list[int]:
+        path = [u]
+        while u != v and len(path) <= len(self.nodes.xy):
+            nbrs, w = self._adj[u]
+            u = int(nbrs[int(np.argmin(w + self.dist[nbrs, v]))])
+            path.append(u)
+        return path
+
+
+def _tangent(nodes: _Nodes, idx: np.ndarray, other: np.ndarray) -> np.ndarray:
+    """True where the segment node→other leaves both ring neighbours of the node on one side."""
+    d = other - nodes.xy[idx]
+    ca = _cross(d, nodes.to_prev[idx])
+    cb = _cross(d, nodes.to_next[idx])
+    scale = (d[..., 0] ** 2 + d[..., 1] ** 2) * nodes.arm[idx]
+    return ca * cb >= -1e-12 * scale
+
+
+def _dedupe(pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    out: list[tuple[float, float]] = []
+    for p in pts:
+        if not out or math.dist(out[-1], p) > 1e-6:
+            out.append((float(p[0]), float(p[1])))
+    if len(out) == 1:
+        out.append(out[0])
+    return out
+
+
+def path_length(pts: Sequence[tuple[float, float]]) -> float:
+    """Length of a polyline in metres."""
+    return sum(math.dist(a, b) for a, b in zip(pts, pts[1:], strict=False))

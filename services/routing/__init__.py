@@ -1,0 +1,1 @@
+"""Route planning services: visibility and road planners, aggregator, operating region state."""

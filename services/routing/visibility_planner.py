@@ -1,0 +1,146 @@
+"""RoutePlannerVisibilityService: aircraft (and surface vehicle) routes through an OperatingRegion.
+
+Answers each RoutePlanRequest with a RoutePlanResponse to its sender: one RoutePlan per
+RouteConstraints, cost in ms = visibility path length / NominalSpeed, waypoints unless cost-only.
+A leg that cannot be flown gets RouteCost -1 and a RouteError while the other legs are answered;
+a request that cannot be served at all (unknown vehicle or region, zero speed) gets a
+ServiceStatus error and a response whose legs all carry that error, so no requester waits forever.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from services.geometry.smoothing import smooth
+from services.geometry.visibility import Route, VisibilityMap
+from services.geometry.zones import to_xy
+from services.messages import cmasi, route, vehicles
+from services.routing.regions import RegionBook
+from services.service import Service, register
+
+G = 9.80665  # m/s²
+AIRCRAFT_GROUP = "AircraftPathPlanner"
+
+
+@dataclass(frozen=True)
+class VehicleParams:
+    """What the planner needs of a vehicle: nominal speed and minimum turn radius."""
+
+    speed: float
+    turn_radius: float
+
+
+def vehicle_params(cfg: cmasi.EntityConfiguration, offset: float = 0.0) -> VehicleParams:
+    """Speed and turn radius R = v²/(g·tan φmax) (+ offset) from an entity configuration."""
+    v = float(cfg.NominalSpeed)
+    radius = 0.0
+    if isinstance(cfg, cmasi.AirVehicleConfiguration):
+        bank = math.radians(cfg.NominalFlightProfile.MaxBankAngle)
+        if math.tan(bank) > 0:
+            radius = v * v / (G * math.tan(bank))
+    return VehicleParams(v, max(0.0, radius + offset))
+
+
+@register
+class RoutePlannerVisibilityService(Service):
+    TYPE_NAME = "RoutePlannerVisibilityService"
+
+    def configure(self, element=None, **attrs: str) -> None:
+        super().configure(element, **attrs)
+        self.turn_offset = float(self.param("TurnRadiusOffset_m", 0.0, float))
+        self.separation = float(self.param("MinimumWaypointSeparation_m", 50.0, float))
+        self.clearance = float(self.param("Clearance_m", 1.0, float))
+
+    def start(self) -> None:
+        if not hasattr(self, "separation"):
+            self.configure()
+        self.book = RegionBook(self.context.frame, self.clearance)
+        self.vehicles: dict[int, VehicleParams] = {}
+        self.ground: set[int] = set()
+        self.on(cmasi.KeepInZone, self._on_zone)
+        self.on(cmasi.KeepOutZone, self._on_zone)
+        self.on(cmasi.OperatingRegion, self._on_region)
+        self.on(cmasi.EntityConfiguration, self._on_config)
+        self.on(route.RoutePlanRequest, self._on_request)
+        self.join(AIRCRAFT_GROUP)
+
+    # -- knowledge ----------------------------------------------------------------------------
+    def _on_zone(self, zone: cmasi.AbstractZone) -> None:
+        error = self.book.add_zone(zone)
+        if error:
+            self.status(cmasi.ServiceStatusType.Error, self.TYPE_NAME, error)
+
+    def _on_region(self, region: cmasi.OperatingRegion) -> None:
+        why = self.book.add_region(region)
+        if why and "not received" not in why:
+            self.status(cmasi.ServiceStatusType.Error, self.TYPE_NAME, why)
+
+    def _on_config(self, cfg: cmasi.EntityConfiguration) -> None:
+        if isinstance(cfg, vehicles.GroundVehicleConfiguration):
+            self.ground.add(cfg.ID)
+            self.vehicles.pop(cfg.ID, None)
+            return
+        self.ground.discard(cfg.ID)
+        self.vehicles[cfg.ID] = vehicle_params(cfg, self.turn_offset)
+
+    # -- requests -----------------------------------------------------------------------------
+    def _on_request(self, req: route.RoutePlanRequest) -> None:
+        if req.VehicleID in self.ground:
+            return  # a ground vehicle: the road planner answers
+        params = self.vehicles.get(req.VehicleID)
+        vmap, why = self.book.lookup(req.OperatingRegion)
+        if params is None:
+            why = f"unknown vehicle {req.VehicleID} (no EntityConfiguration received)"
+        elif params.speed <= 0:
+            why = f"vehicle {req.VehicleID} has NominalSpeed {params.speed:g} m/s"
+        if why:
+            self.status(
+                cmasi.ServiceStatusType.Error,
+                self.TYPE_NAME,
+                f"RoutePlanRequest {req.RequestID}: {why}",
+            )
+            plans = [_failed(c.RouteID, why) for c in req.RouteRequests]
+        else:
+            plans = [self._plan(vmap, params, c, req.IsCostOnlyRequest) for c in req.RouteRequests]
+        self.reply(
+            route.RoutePlanResponse(
+                ResponseID=req.RequestID,
+                AssociatedTaskID=req.AssociatedTaskID,
+                VehicleID=req.VehicleID,
+                OperatingRegion=req.OperatingRegion,
+                RouteResponses=plans,
+            )
+        )
+
+    def _plan(
+        self,
+        vmap: VisibilityMap,
+        params: VehicleParams,
+        leg: route.RouteConstraints,
+        cost_only: bool,
+    ) -> route.RoutePlan:
+        frame = self.context.frame
+        found = vmap.route(to_xy(frame, leg.StartLocation), to_xy(frame, leg.EndLocation))
+        if not isinstance(found, Route):
+            return _failed(leg.RouteID, found.reason)
+        plan = route.RoutePlan(
+            RouteID=leg.RouteID, RouteCost=int(found.length / params.speed * 1000)
+        )
+        if not cost_only:
+            pts = smooth(found.points, params.turn_radius, vmap.safe, self.separation)
+            alt, alt_type = leg.StartLocation.Altitude, leg.StartLocation.AltitudeType
+            for x, y in pts:
+                lat, lon = frame.to_latlon(y, x)
+                plan.Waypoints.append(
+                    cmasi.Waypoint(Latitude=lat, Longitude=lon, Altitude=alt, AltitudeType=alt_type)
+                )
+        return plan
+
+
+def _failed(route_id: int, reason: str) -> route.RoutePlan:
+    return route.RoutePlan(
+        RouteID=route_id,
+        RouteCost=-1,
+        RouteError=[cmasi.KeyValuePair(Key="RouteNotFound", Value=reason)],
+    )
