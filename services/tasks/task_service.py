@@ -1,0 +1,578 @@
+"""The generic task (TaskServiceBase, §2.4): the nine-state machine every task type shares.
+
+A task type only says which vehicles can do it, how its options look and what its on-task route
+is; this base does the rest: eligibility, sensor-footprint and route round trips, TaskPlanOptions,
+TaskImplementationResponse (§6.7) and Active/Completed from EntityState.
+"""
+
+from __future__ import annotations
+
+import enum
+import itertools
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import ClassVar
+
+from services.messages import LmcpError, LmcpObject, cmasi, read_xml, route, uxtask, vehicles
+from services.service import SERVICE_TYPES, ConfigError, Service
+from services.tasks import implementation
+
+Error = cmasi.ServiceStatusType.Error
+Warning_ = cmasi.ServiceStatusType.Warning
+AIR_PLANNER = "AircraftPathPlanner"
+GROUND_PLANNER = "GroundPathPlanner"
+FIRST_OPTION_ID = 10
+
+
+class TaskState(enum.IntEnum):
+    """Where a task is in the assignment pipeline (wiki's nine states)."""
+
+    Init = 0
+    Idle = 1
+    SensorRequest = 2
+    OptionRoutes = 3
+    OptionsPublished = 4
+    FinalRoutes = 5
+    OptionSelected = 6
+    Active = 7
+    Completed = 8
+
+
+@dataclass
+class OptionPlan:
+    """One option and what implementing it needs: on-task legs for the route planner."""
+
+    option: uxtask.TaskOption
+    legs: list[route.RouteConstraints] = field(default_factory=list)
+    group: object = None  # options of one group are alternatives inside a nested ``+( )``
+    pending: bool = False  # waiting for its cost-only route answer
+    extra: dict = field(default_factory=dict)
+
+
+def register_task(cls: type[TaskService]) -> type[TaskService]:
+    """Register a task service by its UxAS name and by the LMCP task type it implements, the name
+    the TaskManager puts in CreateNewService."""
+    SERVICE_TYPES[cls.TYPE_NAME] = cls
+    SERVICE_TYPES[cls.TASK_TYPE.LMCP_FULL_NAME] = cls
+    return cls
+
+
+class TaskService(Service):
+    """Base of every task service; subclasses set TASK_TYPE and implement ``build_options``."""
+
+    TASK_TYPE: ClassVar[type[cmasi.Task]] = cmasi.Task
+    TAG_TRANSITION: ClassVar[bool] = False  # PointSearch tags its transition route too
+
+    def __init__(self, context=None, name: str | None = None, task: cmasi.Task | None = None):
+        super().__init__(context, name)
+        self.task: cmasi.Task | None = task
+        self.task_options: dict[str, str] = {}
+        self.state = TaskState.Init
+        self.transitions: list[tuple[int, TaskState]] = []
+        self.configs: dict[int, cmasi.EntityConfiguration] = {}
+        self.states: dict[int, cmasi.EntityState] = {}
+        self.missions: dict[int, cmasi.MissionCommand] = {}
+        self.zones: dict[int, cmasi.AbstractZone] = {}
+        self.regions: dict[int, cmasi.OperatingRegion] = {}
+        self.requests: dict[int, uxtask.UniqueAutomationRequest] = {}
+        self.request: uxtask.UniqueAutomationRequest | None = None
+        self.options: dict[int, OptionPlan] = {}
+        self.options_by_request: dict[int, dict[int, OptionPlan]] = {}
+        self.assigned: set[int] = set()
+        self.active: set[int] = set()
+        self.current_waypoint: dict[int, int] = {}
+        self._plans: dict[int, dict[int, bool]] = {}
+        self._route_waits: dict[int, Callable[[route.RoutePlanResponse], None]] = {}
+        self._footprint_wait: Callable[[uxtask.SensorFootprintResponse], None] | None = None
+        self._ids = itertools.count(1)
+        self._command_ids = itertools.count(1)
+
+    # -- life cycle ---------------------------------------------------------------------------
+    def configure(self, element: ET.Element | None = None, **attrs: str) -> None:
+        """Read the task from the ``TaskRequest`` child and options from ``TaskOptions``."""
+        super().configure(element, **attrs)
+        if element is not None:
+            req = element.find("TaskRequest")
+            if req is None or len(req) == 0:
+                raise ConfigError(f"{self.TYPE_NAME}: no TaskRequest element")
+            try:
+                task = read_xml(ET.tostring(req[0], encoding="unicode"), name="TaskRequest")
+            except LmcpError as exc:
+                raise ConfigError(f"{self.TYPE_NAME}: {exc}") from None
+            self.task = task
+            opts = element.find("TaskOptions")
+            for child in opts if opts is not None else ():
+                self.task_options[child.tag] = (child.text or "").strip()
+        if not isinstance(self.task, self.TASK_TYPE):
+            got = type(self.task).__name__ if self.task is not None else "nothing"
+            raise ConfigError(f"{self.TYPE_NAME}: expected a {self.TASK_TYPE.__name__}, got {got}")
+        problem = self.check_task(self.task)
+        if problem:
+            raise ConfigError(f"{self.TASK_TYPE.__name__} {self.task.TaskID}: {problem}")
+        if self.name == self.TYPE_NAME:
+            self.name = f"{self.TYPE_NAME}[{self.task.TaskID}]"
+
+    def seed(self, objects: list[LmcpObject]) -> None:
+        """Take the objects bundled in CreateNewService as if they had arrived as messages."""
+        for obj in objects:
+            for cls in type(obj).__mro__:
+                handler = self._seed_handlers().get(cls)
+                if handler is not None:
+                    handler(obj)
+                    break
+
+    def _seed_handlers(self) -> dict[type, Callable]:
+        return {
+            cmasi.EntityConfiguration: self._on_config,
+            cmasi.EntityState: self._remember_state,
+            cmasi.MissionCommand: self._on_mission,
+            cmasi.AbstractZone: self._on_zone,
+            cmasi.OperatingRegion: self._on_region,
+        }
+
+    def start(self) -> None:
+        self.on(cmasi.EntityConfiguration, self._on_config)
+        self.on(cmasi.EntityState, self._on_state)
+        self.on(cmasi.AbstractZone, self._on_zone)
+        self.on(cmasi.OperatingRegion, self._on_region)
+        self.on(uxtask.UniqueAutomationRequest, self._on_request)
+        self.on(uxtask.UniqueAutomationResponse, self._on_unique_response)
+        self.on(uxtask.TaskImplementationRequest, self._on_implementation_request)
+        self.on(uxtask.SensorFootprintResponse, self._on_footprints)
+        self.on(route.RoutePlanResponse, self._on_route_plan)
+        self.on(cmasi.MissionCommand, self._on_mission)
+        self.on(cmasi.AutomationResponse, self._on_automation_response)
+        self.publish(uxtask.TaskInitialized(TaskID=self.task_id))
+        self._go(TaskState.Idle)
+
+    @property
+    def task_id(self) -> int:
+        return self.task.TaskID
+
+    def _go(self, state: TaskState) -> None:
+        self.state = state
+        self.transitions.append((self.now_ms() if self.bus else 0, state))
+
+    def error(self, text: str) -> None:
+        self.status(Error, f"{self.TASK_TYPE.__name__}[{self.task_id}]", text)
+
+    def warn(self, text: str) -> None:
+        self.status(Warning_, f"{self.TASK_TYPE.__name__}[{self.task_id}]", text)
+
+    # -- what a task type provides --------------------------------------------------------------
+    def check_task(self, task: cmasi.Task) -> str | None:
+        """Why the task cannot be planned (missing geometry…), or None if it can."""
+        return None
+
+    def capable(self, config: cmasi.EntityConfiguration) -> bool:
+        """Whether a vehicle has what the task needs (e.g. a camera); all vehicles by default."""
+        return True
+
+    def build_options(self, vehicles_: list[cmasi.EntityConfiguration]) -> None:
+        """Add options with :meth:`add_option` (and footprint/route round trips if needed)."""
+        raise NotImplementedError
+
+    def transition_leg(
+        self, req: uxtask.TaskImplementationRequest, plan: OptionPlan
+    ) -> route.RouteConstraints:
+        """Route 1: from the vehicle's start pose to the option's start pose."""
+        opt = plan.option
+        return route.RouteConstraints(
+            RouteID=1,
+            StartLocation=req.StartPosition,
+            StartHeading=req.StartHeading,
+            UseStartHeading=True,
+            EndLocation=opt.StartLocation,
+            EndHeading=opt.StartHeading,
+            UseEndHeading=True,
+        )
+
+    def adjust_waypoints(
+        self,
+        waypoints: list[cmasi.Waypoint],
+        plan: OptionPlan,
+        req: uxtask.TaskImplementationRequest,
+    ) -> None:
+        """Task hook on the assembled waypoints before the terminal copy (Loiter, MustFly)."""
+
+    def on_task_time(self, plan: OptionPlan, leg_costs: list[int]) -> int:
+        """Time spent on task once there: the on-task legs if any, else the option's cost."""
+        return sum(leg_costs) if plan.legs else plan.option.Cost
+
+    def while_active(self, state: cmasi.EntityState, first: bool) -> None:
+        """Hook for each EntityState of a vehicle on this task (payload commands)."""
+
+    # -- stores ---------------------------------------------------------------------------------
+    def _on_config(self, msg: cmasi.EntityConfiguration) -> None:
+        self.configs[msg.ID] = msg
+
+    def _remember_state(self, msg: cmasi.EntityState) -> None:
+        self.states[msg.ID] = msg
+
+    def _on_zone(self, msg: cmasi.AbstractZone) -> None:
+        self.zones[msg.ZoneID] = msg
+
+    def _on_region(self, msg: cmasi.OperatingRegion) -> None:
+        self.regions[msg.ID] = msg
+
+    def _remember_mission(self, msg: cmasi.MissionCommand) -> None:
+        self.missions[msg.VehicleID] = msg
+
+    # -- options --------------------------------------------------------------------------------
+    def eligible_ids(self) -> list[int]:
+        """Task EligibleEntities ∩ request EntityList ∩ capable known vehicles, sorted."""
+        wanted = list(self.request.OriginalRequest.EntityList) if self.request else []
+        for vid in wanted:
+            if vid not in self.configs:
+                self.error(
+                    f"vehicle {vid} of request {self.request.RequestID} has no "
+                    "EntityConfiguration; not considered"
+                )
+        pool = sorted(set(wanted)) if wanted else sorted(self.configs)
+        allowed = set(self.task.EligibleEntities)
+        return [
+            v
+            for v in pool
+            if v in self.configs and (not allowed or v in allowed) and self.capable(self.configs[v])
+        ]
+
+    @staticmethod
+    def speed_groups(
+        configs: list[cmasi.EntityConfiguration],
+    ) -> list[list[cmasi.EntityConfiguration]]:
+        """Vehicles grouped by (speed to 0.1 m/s, altitude to 1 m), in order of first member."""
+        out: dict[tuple[float, float], list[cmasi.EntityConfiguration]] = {}
+        for c in configs:
+            key = (round(c.NominalSpeed, 1), round(c.NominalAltitude))
+            out.setdefault(key, []).append(c)
+        return list(out.values())
+
+    def add_option(
+        self,
+        start: cmasi.Location3D,
+        start_heading: float,
+        end: cmasi.Location3D,
+        end_heading: float,
+        eligible: list[int],
+        cost_ms: int = 0,
+        legs: list[route.RouteConstraints] | None = None,
+        group: object = None,
+    ) -> OptionPlan:
+        oid = FIRST_OPTION_ID + len(self.options)
+        option = uxtask.TaskOption(
+            TaskID=self.task_id,
+            OptionID=oid,
+            EligibleEntities=list(eligible),
+            Cost=int(cost_ms),
+            StartLocation=start,
+            StartHeading=float(start_heading),
+            EndLocation=end,
+            EndHeading=float(end_heading),
+        )
+        plan = OptionPlan(option, list(legs or []), group)
+        self.options[oid] = plan
+        return plan
+
+    def _on_request(self, msg: uxtask.UniqueAutomationRequest) -> None:
+        self.requests[msg.RequestID] = msg
+        if self.task_id not in msg.OriginalRequest.TaskList:
+            return
+        self.request = msg
+        self.options = {}
+        self.options_by_request[msg.RequestID] = self.options
+        self._footprint_wait = None
+        ids = self.eligible_ids()
+        if not ids:
+            self.error(f"no eligible vehicle for request {msg.RequestID}")
+        else:
+            self.build_options([self.configs[v] for v in ids])
+        self.maybe_publish_options()
+
+    def request_option_costs(self, plan: OptionPlan, vehicle_id: int) -> None:
+        """Cost the option's on-task legs with a cost-only RoutePlanRequest (OptionRoutes)."""
+        plan.pending = True
+        self._go(TaskState.OptionRoutes)
+        options = self.options
+
+        def done(resp: route.RoutePlanResponse) -> None:
+            if options is not self.options:
+                return  # answer to a request since superseded
+            plan.pending = False
+            costs = [p.RouteCost for p in resp.RouteResponses]
+            if len(costs) != len(plan.legs) or any(c < 0 for c in costs):
+                self.warn(f"option {plan.option.OptionID}: no route for its on-task legs; dropped")
+                del self.options[plan.option.OptionID]
+            else:
+                plan.option.Cost = sum(costs)
+            self.maybe_publish_options()
+
+        self.request_routes(vehicle_id, plan.legs, True, self.request_region(), done)
+
+    def request_region(self) -> int:
+        return self.request.OriginalRequest.OperatingRegion if self.request else 0
+
+    def request_footprints(
+        self,
+        footprints: list[uxtask.FootprintRequest],
+        done: Callable[[uxtask.SensorFootprintResponse], None],
+    ) -> None:
+        """Ask the SensorManager for footprints (SensorRequest); RequestID is the TaskID."""
+        self._go(TaskState.SensorRequest)
+        self._footprint_wait = done
+        self.publish(uxtask.SensorFootprintRequests(RequestID=self.task_id, Footprints=footprints))
+
+    def _on_footprints(self, msg: uxtask.SensorFootprintResponse) -> None:
+        if msg.ResponseID != self.task_id or self._footprint_wait is None:
+            return
+        done, self._footprint_wait = self._footprint_wait, None
+        done(msg)
+        self.maybe_publish_options()
+
+    def composition(self, plans: list[OptionPlan]) -> str:
+        """``+(p10 p11 …)``; options sharing a group become a nested ``+( )`` each."""
+        if not plans:
+            return ""
+        keys = list(dict.fromkeys(p.group for p in plans))
+        if len(keys) <= 1:
+            return "+(" + " ".join(f"p{p.option.OptionID}" for p in plans) + ")"
+        parts = []
+        for k in keys:
+            ids = [f"p{p.option.OptionID}" for p in plans if p.group == k]
+            parts.append(ids[0] if len(ids) == 1 else "+(" + " ".join(ids) + ")")
+        return "+(" + " ".join(parts) + ")"
+
+    def maybe_publish_options(self) -> None:
+        """Publish TaskPlanOptions once no footprint or route answer is outstanding."""
+        if self.request is None or self._footprint_wait is not None:
+            return
+        if any(p.pending for p in self.options.values()):
+            return
+        plans = [self.options[k] for k in sorted(self.options)]
+        self.publish(
+            uxtask.TaskPlanOptions(
+                CorrespondingAutomationRequestID=self.request.RequestID,
+                TaskID=self.task_id,
+                Composition=self.composition(plans),
+                Options=[p.option for p in plans],
+            )
+        )
+        self._go(TaskState.OptionsPublished)
+        self.request = None
+
+    # -- routes ---------------------------------------------------------------------------------
+    def request_routes(
+        self,
+        vehicle_id: int,
+        legs: list[route.RouteConstraints],
+        cost_only: bool,
+        region: int,
+        done: Callable[[route.RoutePlanResponse], None],
+    ) -> None:
+        """One RoutePlanRequest to the vehicle's planner group; ``done`` gets the answer."""
+        rid = next(self._ids)
+        self._route_waits[rid] = done
+        config = self.configs.get(vehicle_id)
+        ground = isinstance(config, vehicles.GroundVehicleConfiguration)
+        self.send(
+            route.RoutePlanRequest(
+                RequestID=rid,
+                AssociatedTaskID=self.task_id,
+                VehicleID=vehicle_id,
+                OperatingRegion=region,
+                RouteRequests=legs,
+                IsCostOnlyRequest=cost_only,
+            ),
+            GROUND_PLANNER if ground else AIR_PLANNER,
+        )
+
+    def _on_route_plan(self, msg: route.RoutePlanResponse) -> None:
+        done = self._route_waits.pop(msg.ResponseID, None)
+        if done is not None and msg.AssociatedTaskID == self.task_id:
+            done(msg)
+
+    # -- implementation -------------------------------------------------------------------------
+    def _on_implementation_request(self, req: uxtask.TaskImplementationRequest) -> None:
+        if req.TaskID != self.task_id:
+            return
+        plans = self.options_by_request.get(req.CorrespondingAutomationRequestID, self.options)
+        plan = plans.get(req.OptionID)
+        config = self.configs.get(req.VehicleID)
+        if plan is None or config is None:
+            what = f"option {req.OptionID}" if plan is None else f"vehicle {req.VehicleID}"
+            self.error(f"implementation request {req.RequestID}: unknown {what}")
+            self._respond(req, plan, [], req.StartPosition, req.StartHeading, req.StartTime)
+            return
+        self._go(TaskState.FinalRoutes)
+        legs = [_renumbered(leg, k + 2) for k, leg in enumerate(plan.legs)] + [
+            self.transition_leg(req, plan)
+        ]
+        self.request_routes(
+            req.VehicleID,
+            legs,
+            False,
+            req.RegionID,
+            lambda r: self._implement(req, plan, config, r),
+        )
+
+    def _implement(
+        self,
+        req: uxtask.TaskImplementationRequest,
+        plan: OptionPlan,
+        config: cmasi.EntityConfiguration,
+        resp: route.RoutePlanResponse,
+    ) -> None:
+        by_id = {p.RouteID: p for p in resp.RouteResponses}
+        wanted = range(1, len(plan.legs) + 2)
+        failed = [k for k in wanted if k not in by_id or by_id[k].RouteCost < 0]
+        if failed:
+            self.error(
+                f"vehicle {req.VehicleID} option {plan.option.OptionID}: no route for "
+                f"leg(s) {failed} (1 = transition)"
+            )
+            self._respond(req, plan, [], req.StartPosition, req.StartHeading, req.StartTime)
+            return
+        routes = [(k, by_id[k].Waypoints, k != 1 or self.TAG_TRANSITION) for k in wanted]
+        waypoints = implementation.assemble(routes, req.StartingWaypointID, config, self.task_id)
+        self.adjust_waypoints(waypoints, plan, req)
+        implementation.finish(waypoints, self.task_id)
+        on_task = self.on_task_time(plan, [by_id[k].RouteCost for k in wanted if k != 1])
+        final_time = req.StartTime + by_id[1].RouteCost + on_task
+        opt = plan.option
+        self._respond(req, plan, waypoints, opt.EndLocation, opt.EndHeading, final_time)
+        self._go(TaskState.OptionSelected)
+
+    def _respond(self, req, plan, waypoints, location, heading, final_time) -> None:
+        self.publish(
+            uxtask.TaskImplementationResponse(
+                ResponseID=req.RequestID,
+                CorrespondingAutomationRequestID=req.CorrespondingAutomationRequestID,
+                TaskID=self.task_id,
+                OptionID=req.OptionID,
+                VehicleID=req.VehicleID,
+                TaskWaypoints=waypoints,
+                FinalLocation=location,
+                FinalHeading=heading,
+                FinalTime=int(final_time),
+            )
+        )
+
+    # -- progress -------------------------------------------------------------------------------
+    def _on_unique_response(self, msg: uxtask.UniqueAutomationResponse) -> None:
+        """A new plan: vehicles with a mission in it are (re)assigned by its tagged waypoints."""
+        req = self.requests.get(msg.ResponseID)
+        if req is None or req.SandBoxRequest:
+            return
+        for mission in msg.OriginalResponse.MissionCommandList:
+            self._take_plan(mission)
+
+    def _on_mission(self, msg: cmasi.MissionCommand) -> None:
+        self._remember_mission(msg)
+        self._check_new_mission(msg)
+
+    def _on_automation_response(self, msg: cmasi.AutomationResponse) -> None:
+        for mission in msg.MissionCommandList:
+            self._remember_mission(mission)
+            self._check_new_mission(mission)
+
+    def _tags(self, mission: cmasi.MissionCommand) -> dict[int, bool]:
+        return {wp.Number: self.task_id in wp.AssociatedTasks for wp in mission.WaypointList}
+
+    def _take_plan(self, mission: cmasi.MissionCommand) -> None:
+        vid = mission.VehicleID
+        self._plans[vid] = self._tags(mission)
+        self.active.discard(vid)
+        if any(self._plans[vid].values()):
+            self.assigned.add(vid)
+        else:
+            self.assigned.discard(vid)
+
+    def _check_new_mission(self, mission: cmasi.MissionCommand) -> None:
+        """A mission that is not (a segment of) the plan we know replaces it for that vehicle;
+        segments of the same plan (WaypointPlanManager, AutomationResponse) change nothing."""
+        known = self._plans.get(mission.VehicleID)
+        tags = self._tags(mission)
+        if known is not None and all(known.get(n) == t for n, t in tags.items()):
+            return
+        if known is None and not any(tags.values()):
+            return
+        self._take_plan(mission)
+
+    def _on_state(self, msg: cmasi.EntityState) -> None:
+        self._remember_state(msg)
+        vid = msg.ID
+        if vid not in self.assigned:
+            return
+        if self.task_id in msg.AssociatedTasks:
+            first = vid not in self.active
+            self.current_waypoint[vid] = msg.CurrentWaypoint
+            if first:
+                self.active.add(vid)
+                self._go(TaskState.Active)
+                self.publish(
+                    uxtask.TaskActive(
+                        TaskID=self.task_id, EntityID=vid, TimeTaskActivated=self.now_ms()
+                    )
+                )
+            self.while_active(msg, first)
+        elif vid in self.active:
+            self.active.discard(vid)
+            self._go(TaskState.Completed)
+            self.publish(
+                uxtask.TaskComplete(
+                    TaskID=self.task_id,
+                    EntitiesInvolved=sorted(self.assigned),
+                    TimeTaskCompleted=self.now_ms(),
+                )
+            )
+            self._go(TaskState.Active if self.active else TaskState.Idle)
+
+    def command(self, vehicle_id: int, actions: list[cmasi.VehicleAction]) -> None:
+        """Publish a VehicleActionCommand (payload pointing while on task)."""
+        self.publish(
+            cmasi.VehicleActionCommand(
+                CommandID=next(self._command_ids),
+                VehicleID=vehicle_id,
+                VehicleActionList=actions,
+                Status=cmasi.CommandStatusType.Approved,
+            )
+        )
+
+
+def _renumbered(leg: route.RouteConstraints, route_id: int) -> route.RouteConstraints:
+    out = route.RouteConstraints(
+        RouteID=route_id,
+        StartLocation=leg.StartLocation,
+        StartHeading=leg.StartHeading,
+        UseStartHeading=leg.UseStartHeading,
+        EndLocation=leg.EndLocation,
+        EndHeading=leg.EndHeading,
+        UseEndHeading=leg.UseEndHeading,
+    )
+    return out
+
+
+def gimbal_ids(config: cmasi.EntityConfiguration) -> list[int]:
+    return [
+        p.PayloadID
+        for p in config.PayloadConfigurationList
+        if isinstance(p, cmasi.GimbalConfiguration)
+    ]
+
+
+def has_camera(config: cmasi.EntityConfiguration, bands: list, on_gimbal: bool = False) -> bool:
+    """A camera of a wanted wavelength band (empty or AllAny = any), optionally on a gimbal."""
+    want = set(bands)
+    any_band = not want or cmasi.WavelengthBand.AllAny in want
+    gimballed: set[int] = set()
+    for p in config.PayloadConfigurationList:
+        if isinstance(p, cmasi.GimbalConfiguration):
+            gimballed.update(p.ContainedPayloadList)
+    for p in config.PayloadConfigurationList:
+        if not isinstance(p, cmasi.CameraConfiguration):
+            continue
+        band_ok = any_band or p.SupportedWavelengthBand in want
+        band_ok = band_ok or p.SupportedWavelengthBand == cmasi.WavelengthBand.AllAny
+        if band_ok and (not on_gimbal or p.PayloadID in gimballed):
+            return True
+    return False
