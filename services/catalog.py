@@ -1,6 +1,9 @@
 """Imports every service module so that each registers its UxAS type name (one line each)."""
+# ruff: noqa: I001 - one line per module, appended by whoever adds a service
 
 from services import send_messages  # noqa: F401
 from services.tasks import point_search  # noqa: F401
 from services.tasks import task_manager  # noqa: F401
 from services.routing import visibility_planner  # noqa: F401
+from services.automation import validator  # noqa: F401
+from services.automation import plan_builder  # noqa: F401
