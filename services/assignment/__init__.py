@@ -1,0 +1,1 @@
+"""AssignmentTreeBranchBoundService: process algebra, branch-and-bound solver, bus service."""

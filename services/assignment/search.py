@@ -1,0 +1,245 @@
+"""Branch and bound over assignments (uxas-services §3), pure: no bus, no messages.
+
+The tree is the original's: a node extends the shared list of assigned options by one option the
+algebra allows, given to one vehicle; children are tried cheapest first, so the first dive is the
+greedy answer. What differs:
+
+- MINMAX and CUMULATIVE are both honoured (the C++ build always used MINMAX);
+- nodes are pruned on a lower bound, not only on their own cost: for CUMULATIVE the time
+  already flown plus the least added time of every option still needed; for MINMAX also that
+  total shared over the vehicles, and for every still-needed option group the earliest any
+  vehicle could finish it;
+- two orders of the same per-vehicle plans are one plan: after vehicle u's step, a vehicle
+  v < u may only take an option that was not already allowed before that step;
+- every new incumbent is polished by local search, which makes the bound bite early;
+- ``node_limit > 0`` stops as the original does (once that many nodes exist and an assignment
+  is known), 0 means no limit; ``time_budget_s`` bounds wall time via an injectable clock.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+from services.assignment.costs import INF, MINMAX, Tables
+from services.assignment.local import LocalSearch, trace
+from services.assignment.problem import Instance
+
+_INFO_CACHE_LIMIT = 200_000
+
+
+@dataclass(frozen=True, slots=True)
+class Assigned:
+    task: int
+    option: int
+    vehicle: int
+    completed: int  # ms from plan start
+
+
+@dataclass
+class Result:
+    """The best assignment found and how the search went.
+
+    ``optimal`` is True only when the whole tree was explored (nothing stopped the search);
+    then ``cost is None`` means proven infeasible."""
+
+    cost: int | None
+    optimal: bool
+    nodes: int
+    seconds: float
+    greedy_cost: int | None = None
+    complete: int = 0
+    stopped: str = ""  # "", "nodes" or "time"
+    sequence: list[Assigned] = field(default_factory=list)
+    routes: dict[int, list[Assigned]] = field(default_factory=dict)
+    reason: str = ""
+
+
+def solve(
+    inst: Instance,
+    function: str = MINMAX,
+    node_limit: int = 0,
+    time_budget_s: float | None = 1.0,
+    time_source: Callable[[], float] = time.perf_counter,
+    improve: bool = True,
+) -> Result:
+    """Search ``inst``; ``time_budget_s`` None or ≤ 0 means no wall-time limit."""
+    return _Search(inst, function, node_limit, time_budget_s, time_source, improve).run()
+
+
+class _Search:
+    def __init__(
+        self,
+        inst: Instance,
+        function: str,
+        node_limit: int,
+        time_budget_s: float | None,
+        time_source: Callable[[], float],
+        improve: bool,
+    ):
+        self.tb = Tables(inst, function)
+        self.minmax = self.tb.function == MINMAX
+        self.formula = inst.formula
+        self.node_limit = node_limit
+        self.budget = time_budget_s if time_budget_s and time_budget_s > 0 else None
+        self.clock = time_source
+        self.t0 = time_source()
+        self.local = LocalSearch(self.tb, self._out_of_time) if improve else None
+        self.nodes = 0
+        self.complete = 0
+        self.stopped = ""
+        self.best: float = INF
+        self.greedy: float | None = None
+        self.best_routes: list[list[int]] | None = None
+        self.best_trace: list[tuple[int, int]] = []
+        self.T = [0] * self.tb.V
+        self.last = [self.tb.start] * self.tb.V
+        self.path: list[tuple[int, int]] = []
+        self._info: dict[int, tuple[tuple[int, ...], int, int, list[list[float]]]] = {}
+
+    def _out_of_time(self) -> bool:
+        if self.budget is not None and self.clock() - self.t0 >= self.budget:
+            self.stopped = self.stopped or "time"
+        return self.stopped == "time"
+
+    def run(self) -> Result:
+        self.nodes = 1  # the root, counted as the original counts it
+        self._dfs(0, 0, -1)
+        return self._result()
+
+    # -- per-X facts ---------------------------------------------------------------------------
+    def _facts(self, x: int) -> tuple[tuple[int, ...], int, int, list[list[float]]]:
+        got = self._info.get(x)
+        if got is None:
+            f, tb = self.formula, self.tb
+            nxt = f.next(x)
+            allowed = 0
+            for k in nxt:
+                allowed |= 1 << k
+            lbsum = f.remaining_sum(x, tb.incmin) if nxt else 0
+            groups: list[list[float]] = []
+            if self.minmax and nxt:
+                for g in f.required_groups(x):
+                    members = [k for k in range(tb.n) if g >> k & 1]
+                    groups.append([min(row[k] for k in members) for row in tb.inmin])
+            got = (nxt, allowed, lbsum, groups)
+            if len(self._info) >= _INFO_CACHE_LIMIT:
+                self._info.clear()
+            self._info[x] = got
+        return got
+
+    def _bound(self, lbsum: float, groups: list[list[float]]) -> float:
+        T = self.T
+        if not self.minmax:
+            return sum(T) + lbsum
+        lb = max(max(T), (sum(T) + lbsum) / len(T))
+        for g in groups:
+            earliest = min(t + d for t, d in zip(T, g, strict=True))
+            if earliest > lb:
+                lb = earliest
+        return lb
+
+    # -- the tree ------------------------------------------------------------------------------
+    def _dfs(self, x: int, allowed_before: int, last_vi: int) -> None:
+        if self._out_of_time():
+            return
+        nxt, allowed, lbsum, groups = self._facts(x)
+        tb, T, last = self.tb, self.T, self.last
+        if not nxt:
+            self.complete += 1
+            if tb.objective(T) < self.best:
+                self._record()
+            return
+        if self._bound(lbsum, groups) >= self.best:
+            return
+        cost, tt = tb.cost, tb.tt
+        curmax, total = max(T), sum(T)
+        children: list[tuple[float, float, int, int, int]] = []
+        for k in nxt:
+            for vi in range(tb.V):
+                if vi < last_vi and allowed_before >> k & 1:
+                    continue
+                leg = tt[vi][last[vi]][k]
+                if leg is None:
+                    continue
+                if self.node_limit > 0 and self.nodes >= self.node_limit and self.best < INF:
+                    self.stopped = "nodes"
+                    return
+                self.nodes += 1
+                step = leg + cost[k]
+                new = T[vi] + step
+                c = max(new, curmax) if self.minmax else total + step
+                if c < self.best:
+                    children.append((c, step, len(children), k, vi))
+        children.sort()
+        for c, step, _, k, vi in children:
+            if self.stopped:
+                return
+            if c >= self.best:
+                continue
+            old_t, old_last = T[vi], last[vi]
+            T[vi], last[vi] = old_t + step, k
+            self.path.append((k, vi))
+            self._dfs(x | 1 << k, allowed, vi)
+            self.path.pop()
+            T[vi], last[vi] = old_t, old_last
+
+    def _record(self) -> None:
+        tb = self.tb
+        routes = [[k for k, v in self.path if v == vi] for vi in range(tb.V)]
+        found = tb.objective(self.T)
+        if self.greedy is None:
+            self.greedy = found
+        order = list(self.path)
+        if self.local is not None:
+            polished = self.local.improve(routes)
+            fin = [tb.route_time(vi, r) for vi, r in enumerate(polished)]
+            if tb.score(fin) < tb.score(self.T):
+                walked = trace(tb, polished)
+                if walked is not None:
+                    routes, order, found = polished, walked, tb.objective(fin)
+        self.best, self.best_routes, self.best_trace = found, routes, order
+
+    # -- result ------------------------------------------------------------------------------
+    def _result(self) -> Result:
+        tb, inst = self.tb, self.tb.inst
+        seconds = self.clock() - self.t0
+        res = Result(
+            cost=None if self.best_routes is None else int(self.best),
+            optimal=not self.stopped,
+            nodes=self.nodes,
+            seconds=seconds,
+            greedy_cost=None if self.greedy is None else int(self.greedy),
+            complete=self.complete,
+            stopped=self.stopped,
+        )
+        if self.best_routes is None:
+            res.reason = self._why_none()
+            return res
+        done: dict[tuple[int, int], Assigned] = {}
+        for vi, route in enumerate(self.best_routes):
+            v = inst.vehicles[vi]
+            plan = []
+            for k, t in zip(route, tb.times(vi, route), strict=True):
+                o = inst.options[k]
+                a = Assigned(o.task, o.option, v, int(t))
+                plan.append(a)
+                done[(k, vi)] = a
+            if plan:
+                res.routes[v] = plan
+        res.sequence = [done[step] for step in self.best_trace]
+        return res
+
+    def _why_none(self) -> str:
+        if self.stopped == "time":
+            return "no complete assignment found within the time budget"
+        unreachable = [
+            f"task {o.task} option {o.option}"
+            for k, o in enumerate(self.tb.inst.options)
+            if self.tb.incmin[k] == INF
+        ]
+        why = "no order of the options satisfies the process algebra with the routes available"
+        if unreachable:
+            why += "; no eligible vehicle has a route to " + ", ".join(unreachable)
+        return why
