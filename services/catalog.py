@@ -7,3 +7,4 @@ from services.tasks import task_manager  # noqa: F401
 from services.routing import visibility_planner  # noqa: F401
 from services.automation import validator  # noqa: F401
 from services.automation import plan_builder  # noqa: F401
+from services.routing import aggregator  # noqa: F401
