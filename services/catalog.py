@@ -8,3 +8,4 @@ from services.routing import visibility_planner  # noqa: F401
 from services.automation import validator  # noqa: F401
 from services.automation import plan_builder  # noqa: F401
 from services.routing import aggregator  # noqa: F401
+from services.assignment import service  # noqa: F401

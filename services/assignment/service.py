@@ -1,0 +1,140 @@
+"""AssignmentTreeBranchBoundService: collects a request's options and cost matrix, runs the
+branch and bound of :mod:`services.assignment.search`, publishes the TaskAssignmentSummary.
+
+Wall time is the one thing this service reads besides messages: the search's time budget,
+through ``time_source`` (tests inject their own; the node limit is the deterministic control).
+"""
+
+from __future__ import annotations
+
+import time
+import xml.etree.ElementTree as ET
+from collections.abc import Callable
+
+from services.assignment.algebra import AlgebraError
+from services.assignment.costs import cost_function
+from services.assignment.problem import InputError, from_messages
+from services.assignment.search import Result, solve
+from services.context import ScenarioContext
+from services.messages import cmasi, uxtask
+from services.service import Service, register
+
+NO_RESPONSE = "No UniqueAutomationResponse"
+
+
+@register
+class AssignmentTreeBranchBoundService(Service):
+    """Config: ``NumberNodesMaximum`` (0 = no limit; > 0 stops once that many nodes exist and an
+    assignment is known), ``CostFunction`` (MINMAX | CUMULATIVE), ``TimeBudget_ms`` (wall-time
+    budget of one search, default 1000; 0 = none).
+
+    ``results`` holds one ``{"RequestID", "Cost", "Optimal", "Nodes", "Seconds"}`` per request
+    handled, in order, for the plan JSON (Cost is None when no assignment was found)."""
+
+    TYPE_NAME = "AssignmentTreeBranchBoundService"
+
+    def __init__(
+        self,
+        context: ScenarioContext | None = None,
+        name: str | None = None,
+        time_source: Callable[[], float] = time.perf_counter,
+    ):
+        super().__init__(context, name)
+        self.time_source = time_source
+        self.node_limit = 0
+        self.function = cost_function("MINMAX")
+        self.budget_ms = 1000
+        self.results: list[dict] = []
+        self.last_result: Result | None = None
+        self._requests: dict[int, uxtask.UniqueAutomationRequest] = {}
+        self._plans: dict[int, dict[int, uxtask.TaskPlanOptions]] = {}
+        self._matrices: dict[int, uxtask.AssignmentCostMatrix] = {}
+
+    def configure(self, element: ET.Element | None = None, **attrs: str) -> None:
+        super().configure(element, **attrs)
+        self.node_limit = max(0, self.param("NumberNodesMaximum", 0, int))
+        self.function = cost_function(self.param("CostFunction", "MINMAX", str))
+        self.budget_ms = max(0, self.param("TimeBudget_ms", 1000, int))
+
+    def start(self) -> None:
+        self.on(uxtask.UniqueAutomationRequest, self._on_request)
+        self.on(uxtask.TaskPlanOptions, self._on_options)
+        self.on(uxtask.AssignmentCostMatrix, self._on_matrix)
+
+    # -- collecting ---------------------------------------------------------------------------
+    def _on_request(self, msg: uxtask.UniqueAutomationRequest) -> None:
+        self._requests[msg.RequestID] = msg
+        self._try(msg.RequestID)
+
+    def _on_options(self, msg: uxtask.TaskPlanOptions) -> None:
+        self._plans.setdefault(msg.CorrespondingAutomationRequestID, {})[msg.TaskID] = msg
+        self._try(msg.CorrespondingAutomationRequestID)
+
+    def _on_matrix(self, msg: uxtask.AssignmentCostMatrix) -> None:
+        self._matrices[msg.CorrespondingAutomationRequestID] = msg
+        self._try(msg.CorrespondingAutomationRequestID)
+
+    def _try(self, rid: int) -> None:
+        request, matrix = self._requests.get(rid), self._matrices.get(rid)
+        plans = self._plans.get(rid, {})
+        if request is None or matrix is None:
+            return
+        if any(t not in plans for t in request.OriginalRequest.TaskList):
+            return
+        del self._requests[rid], self._matrices[rid]
+        self._plans.pop(rid, None)
+        self._assign(request, plans, matrix)
+
+    # -- solving ------------------------------------------------------------------------------
+    def _assign(
+        self,
+        request: uxtask.UniqueAutomationRequest,
+        plans: dict[int, uxtask.TaskPlanOptions],
+        matrix: uxtask.AssignmentCostMatrix,
+    ) -> None:
+        rid = request.RequestID
+        try:
+            inst = from_messages(request, plans, matrix)
+        except (AlgebraError, InputError) as exc:
+            self._record(rid, None)
+            self.status(cmasi.ServiceStatusType.Error, NO_RESPONSE, f"AssignmentTree: {exc}")
+            return
+        budget = self.budget_ms / 1000.0 if self.budget_ms else None
+        res = solve(inst, self.function, self.node_limit, budget, self.time_source)
+        self.last_result = res
+        self._record(rid, res)
+        if res.cost is None:
+            self.status(
+                cmasi.ServiceStatusType.Error,
+                NO_RESPONSE,
+                f"AssignmentTree: Assignment not found: {res.reason}",
+            )
+            return
+        self.status(cmasi.ServiceStatusType.Information, "AssignmentComplete", "")
+        self.publish(
+            uxtask.TaskAssignmentSummary(
+                CorrespondingAutomationRequestID=rid,
+                OperatingRegion=matrix.OperatingRegion,
+                TaskList=[
+                    uxtask.TaskAssignment(
+                        TaskID=a.task,
+                        OptionID=a.option,
+                        AssignedVehicle=a.vehicle,
+                        TimeThreshold=0,
+                        TimeTaskCompleted=a.completed,
+                    )
+                    for a in res.sequence
+                ],
+            )
+        )
+
+    def _record(self, rid: int, res: Result | None) -> None:
+        self.results.append(
+            {
+                "RequestID": rid,
+                "Cost": None if res is None else res.cost,
+                "Optimal": False if res is None else res.optimal and res.cost is not None,
+                "Nodes": 0 if res is None else res.nodes,
+                "Seconds": 0.0 if res is None else round(res.seconds, 6),
+            }
+        )
