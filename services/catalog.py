@@ -9,3 +9,5 @@ from services.automation import validator  # noqa: F401
 from services.automation import plan_builder  # noqa: F401
 from services.routing import aggregator  # noqa: F401
 from services.assignment import service  # noqa: F401
+from services.sensors import sensor_manager  # noqa: F401
+from services.tasks import area_search  # noqa: F401
