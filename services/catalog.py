@@ -11,3 +11,5 @@ from services.routing import aggregator  # noqa: F401
 from services.assignment import service  # noqa: F401
 from services.sensors import sensor_manager  # noqa: F401
 from services.tasks import area_search  # noqa: F401
+from services.routing import region_state  # noqa: F401
+from services.routing import osm_planner  # noqa: F401

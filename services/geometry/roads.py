@@ -1,0 +1,93 @@
+"""A road network read from an OpenStreetMap XML file, as a networkx graph in the local frame.
+
+Only ways tagged ``highway`` are roads; ``oneway`` is honoured. Edge weights are flat-earth
+lengths in metres, so a shortest path is the shortest drive.
+"""
+
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import networkx as nx
+import numpy as np
+
+from services.geometry.frame import LocalFrame
+
+
+class RoadError(ValueError):
+    """An OSM file that cannot be read as a road network."""
+
+
+@dataclass
+class RoadPath:
+    """A drive: planar points (east, north), including the start and end off the road."""
+
+    points: list[tuple[float, float]]
+    length: float
+
+
+class RoadNetwork:
+    """The roads of one OSM file: nodes by OSM id with their local position."""
+
+    def __init__(self, graph: nx.DiGraph, xy: dict[int, tuple[float, float]]):
+        self.graph = graph
+        self.ids = np.array(sorted(n for n in graph.nodes), dtype=np.int64)
+        self.xy = np.array([xy[i] for i in self.ids.tolist()], dtype=float).reshape(-1, 2)
+        self.pos = xy
+
+    @classmethod
+    def read(cls, path: Path, frame: LocalFrame) -> RoadNetwork:
+        """Parse an OSM XML file; RoadError names the file and the problem."""
+        try:
+            root = ET.parse(path).getroot()
+        except (OSError, ET.ParseError) as exc:
+            raise RoadError(f"{path}: {exc}") from None
+        nodes: dict[int, tuple[float, float]] = {}
+        for el in root.iter("node"):
+            try:
+                north, east = frame.to_ne(float(el.get("lat")), float(el.get("lon")))
+                nodes[int(el.get("id"))] = (east, north)
+            except (TypeError, ValueError):
+                raise RoadError(f"{path}: node {el.get('id')} has no valid lat/lon") from None
+        graph = nx.DiGraph()
+        used: dict[int, tuple[float, float]] = {}
+        for way in root.iter("way"):
+            tags = {t.get("k"): t.get("v", "") for t in way.iter("tag")}
+            if "highway" not in tags:
+                continue
+            refs = [int(nd.get("ref")) for nd in way.iter("nd") if nd.get("ref")]
+            missing = [r for r in refs if r not in nodes]
+            if missing:
+                raise RoadError(f"{path}: way {way.get('id')} refers to unknown node {missing[0]}")
+            oneway = tags.get("oneway", "no").lower()
+            if oneway == "-1":
+                refs.reverse()
+            for a, b in zip(refs, refs[1:], strict=False):
+                w = math.dist(nodes[a], nodes[b])
+                graph.add_edge(a, b, weight=w)
+                if oneway not in ("yes", "true", "1", "-1"):
+                    graph.add_edge(b, a, weight=w)
+                used[a], used[b] = nodes[a], nodes[b]
+        if graph.number_of_nodes() == 0:
+            raise RoadError(f"{path}: no highway ways")
+        return cls(graph, used)
+
+    def nearest(self, x: float, y: float) -> tuple[int, float]:
+        """The road node closest to a point and its distance."""
+        d = np.hypot(self.xy[:, 0] - x, self.xy[:, 1] - y)
+        k = int(np.argmin(d))
+        return int(self.ids[k]), float(d[k])
+
+    def drive(self, start: tuple[float, float], end: tuple[float, float]) -> RoadPath | None:
+        """Snap both ends to the road and take the shortest road path; None if not connected."""
+        a, da = self.nearest(*start)
+        b, db = self.nearest(*end)
+        try:
+            length, nodes = nx.single_source_dijkstra(self.graph, a, b, weight="weight")
+        except nx.NetworkXNoPath:
+            return None
+        pts = [tuple(start), *(self.pos[n] for n in nodes), tuple(end)]
+        return RoadPath([(float(p[0]), float(p[1])) for p in pts], da + length + db)
