@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from pathlib import Path
 
 from gcs.plan_record import PlanRecord
 from services.bus import Bus
@@ -51,11 +52,30 @@ def cmd_plan(args: argparse.Namespace) -> int:
     finally:
         if log is not None:
             log.close()
+    answered = record.answered(run)
+    if args.plan_dir or args.rrd:
+        from gcs.plan_outputs import World, write_plan_dir, write_plan_rrd
+
+        world = World.of(scenario)
+        if args.plan_dir:
+            try:
+                write_plan_dir(Path(args.plan_dir), scenario, world, answered)
+            except OSError as exc:
+                raise CliError(f"--plan-dir {args.plan_dir}: {exc.strerror or exc}") from None
+        if args.rrd:
+            write_plan_rrd(args.rrd, scenario, world, answered)
     if args.json:
-        json.dump(record.plan_json(), sys.stdout, indent=1)
+        json.dump(record.plan_json(run), sys.stdout, indent=1)
         sys.stdout.write("\n")
     else:
         print(f"scenario {scenario.path} ({scenario.kind}): {len(scenario.messages)} messages")
+        for k, (_, resp) in enumerate(answered, start=1):
+            vehicles = [m.VehicleID for m in resp.MissionCommandList if m is not None]
+            problems = "; ".join(kv.Value.strip() for kv in resp.Info)
+            print(
+                f"request {k}: missions for vehicles {vehicles}"
+                + (f"; {problems}" if problems else "")
+            )
         print(f"ran to t = {bus.clock.now_ms()} ms; bus messages by type:")
         for name, n in sorted(record.counts.items()):
             print(f"  {n:6d}  {name}")
@@ -140,13 +160,6 @@ def make_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
-    for flag in ("rrd", "plan_dir"):
-        if getattr(args, flag, None):
-            print(
-                f"gcs {args.command}: --{flag.replace('_', '-')} is not built yet (issue #4)",
-                file=sys.stderr,
-            )
-            return EXIT_USAGE
     try:
         return args.func(args)
     except (CliError, ScenarioError, LmcpError, ConfigError, ValueError) as exc:

@@ -39,14 +39,14 @@ class ScenarioRun:
         return any(s.busy() for s in self.services)
 
     def run(self, settle_ms: int = 1000, limit_ms: int | None = None) -> bool:
-        """Send every scenario message, then keep time going while a service is busy.
+        """Send every scenario message, then keep time going while a service is busy, and
+        ``settle_ms`` more. Returns False if work was still in flight at ``limit_ms``.
 
-        Returns False if work was still in flight at ``limit_ms`` (default: the last send plus
-        the longest response timeout a service declares, plus ``settle_ms``)."""
+        Busy services always hold a timer that ends their wait (the validator's response
+        timeout), so the default limit, a day of scenario time, is only a safety net."""
         last = self.scenario.last_send_ms
         self.bus.run_until(last)
-        horizon = max((getattr(s, "horizon_ms", 0) for s in self.services), default=0)
-        limit = limit_ms if limit_ms is not None else last + horizon + settle_ms
+        limit = limit_ms if limit_ms is not None else last + 24 * 3600 * 1000
         done = self.bus.run_while(self.busy, limit)
         self.bus.run_until(min(limit, max(self.bus.clock.now_ms(), last) + settle_ms))
         return done and not self.busy()

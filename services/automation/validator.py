@@ -40,7 +40,6 @@ class AutomationRequestValidatorService(Service):
     def configure(self, element=None, **attrs) -> None:
         super().configure(element, **attrs)
         self.max_response_ms = max(10, int(self.param("MaxResponseTime_ms", 5000, int)))
-        self.horizon_ms = 2 * self.max_response_ms
 
     def start(self) -> None:
         if not hasattr(self, "max_response_ms"):
