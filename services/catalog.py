@@ -13,3 +13,6 @@ from services.sensors import sensor_manager  # noqa: F401
 from services.tasks import area_search  # noqa: F401
 from services.routing import region_state  # noqa: F401
 from services.routing import osm_planner  # noqa: F401
+from services.tasks import line_search  # noqa: F401
+from services.tasks import loiter  # noqa: F401
+from services.tasks import must_fly  # noqa: F401
