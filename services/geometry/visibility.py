@@ -145,6 +145,7 @@ class VisibilityMap:
             weights = np.array([self.graph[i][j]["weight"] for j in nbrs.tolist()])
             self._adj.append((nbrs, weights))
         self._cache: dict[tuple[float, float], list] = {}
+        self._points: dict[tuple[float, float], tuple[str | None, tuple[float, float]]] = {}
 
     # -- visibility ---------------------------------------------------------------------------
     def clear(self, lines: np.ndarray) -> np.ndarray:
@@ -219,8 +220,8 @@ class VisibilityMap:
             if not math.isfinite(flat[k]):
                 return None
             a, b = divmod(k, total.shape[1])
-            rows_best = np.argsort(total.min(axis=1), kind="stable")[:batch]
-            cols_best = np.argsort(total.min(axis=0), kind="stable")[:batch]
+            rows_best = _smallest(total.min(axis=1), batch)
+            cols_best = _smallest(total.min(axis=0), batch)
             rows = np.unique(np.append(rows_best, a))
             cols = np.unique(np.append(cols_best, b))
             total[rows[~self._sees(sa, su, rows)], :] = np.inf
@@ -239,28 +240,39 @@ class VisibilityMap:
             return "outside the keep-in zones"
         return None
 
-    def _entry(self, x: float, y: float) -> tuple[float, float]:
-        """The point itself, or the nearest point of the planning free space if it lies in the
-        clearance band along a zone edge."""
+    def _entry(self, x: float, y: float) -> tuple[str | None, tuple[float, float]]:
+        """Why the point is forbidden (or None), and the point itself or, if it lies in the
+        clearance band along a zone edge, the nearest point of the planning free space.
+        Remembered per point: the legs of a cost matrix share their ends."""
+        key = (round(x, 3), round(y, 3))
+        hit = self._points.get(key)
+        if hit is not None:
+            return hit
         pt = shapely.points(x, y)
+        found: tuple[str | None, tuple[float, float]] = (None, (x, y))
         if self.bounded:
-            if self._free.is_empty or self.clear(np.array([pt]))[0]:
-                return x, y
-            q = shapely.ops.nearest_points(self._free, pt)[0]
-        else:
-            if self._plan_blocked is None or not shapely.intersects(self._test, pt):
-                return x, y
+            if not self._free.is_empty and not self.clear(np.array([pt]))[0]:
+                why = self.forbidden(x, y)
+                q = shapely.ops.nearest_points(self._free, pt)[0]
+                found = (why, (q.x, q.y))
+        elif self._plan_blocked is not None and shapely.intersects(self._test, pt):
+            why = self.forbidden(x, y)
             q = shapely.ops.nearest_points(self._plan_blocked.boundary, pt)[0]
-        return q.x, q.y
+            found = (why, (q.x, q.y))
+        if self.bounded and self._free.is_empty:
+            found = (self.forbidden(x, y) or "in a region with no free space", (x, y))
+        if len(self._points) >= CACHE_POINTS:
+            self._points.pop(next(iter(self._points)))
+        self._points[key] = found
+        return found
 
     # -- legs ---------------------------------------------------------------------------------
     def route(self, start: tuple[float, float], end: tuple[float, float]) -> Route | NoRoute:
         """Shortest path from start to end, or why there is none."""
-        for what, pt in (("start", start), ("end", end)):
-            why = self.forbidden(*pt)
+        (why_s, s), (why_e, e) = self._entry(*start), self._entry(*end)
+        for what, why in (("start", why_s), ("end", why_e)):
             if why:
                 return NoRoute(f"{what} point is {why}")
-        s, e = self._entry(*start), self._entry(*end)
         sa, ea = np.array(s), np.array(e)
         line = shapely.linestrings([[s, e]])
         if self.clear(line)[0]:
@@ -294,6 +306,13 @@ def _tangent(nodes: _Nodes, idx: np.ndarray, other: np.ndarray) -> np.ndarray:
     cb = _cross(d, nodes.to_next[idx])
     scale = (d[..., 0] ** 2 + d[..., 1] ** 2) * nodes.arm[idx]
     return ca * cb >= -1e-12 * scale
+
+
+def _smallest(values: np.ndarray, k: int) -> np.ndarray:
+    """Indices of the k smallest values (any order; all of them when there are fewer)."""
+    if len(values) <= k:
+        return np.arange(len(values))
+    return np.argpartition(values, k)[:k]
 
 
 def _dedupe(pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
