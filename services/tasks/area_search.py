@@ -14,11 +14,10 @@ from shapely.geometry.base import BaseGeometry
 
 from services.messages import cmasi, route, uxtask
 from services.tasks import task_geometry as geo
+from services.tasks.payloads import gimbal_ids, has_camera
 from services.tasks.task_service import (
     OptionPlan,
     TaskService,
-    gimbal_ids,
-    has_camera,
     register_task,
 )
 from services.tasks.zone_limits import allowed_area

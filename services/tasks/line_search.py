@@ -12,7 +12,8 @@ from shapely.geometry import LineString, Point
 
 from services.messages import cmasi, route
 from services.tasks import task_geometry as geo
-from services.tasks.task_service import TaskService, gimbal_ids, has_camera, register_task
+from services.tasks.payloads import gimbal_ids, has_camera
+from services.tasks.task_service import TaskService, register_task
 from services.tasks.zone_limits import allowed_area, inside
 
 SEGMENT_PER_POINT_M = 200.0

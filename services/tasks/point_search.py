@@ -6,7 +6,8 @@ import math
 
 from services.messages import cmasi, route
 from services.tasks import task_geometry as geo
-from services.tasks.task_service import TaskService, gimbal_ids, has_camera, register_task
+from services.tasks.payloads import gimbal_ids, has_camera
+from services.tasks.task_service import TaskService, register_task
 
 
 @register_task

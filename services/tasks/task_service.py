@@ -7,6 +7,7 @@ TaskImplementationResponse (§6.7) and Active/Completed from EntityState.
 
 from __future__ import annotations
 
+import dataclasses
 import enum
 import itertools
 import xml.etree.ElementTree as ET
@@ -540,39 +541,4 @@ class TaskService(Service):
 
 
 def _renumbered(leg: route.RouteConstraints, route_id: int) -> route.RouteConstraints:
-    out = route.RouteConstraints(
-        RouteID=route_id,
-        StartLocation=leg.StartLocation,
-        StartHeading=leg.StartHeading,
-        UseStartHeading=leg.UseStartHeading,
-        EndLocation=leg.EndLocation,
-        EndHeading=leg.EndHeading,
-        UseEndHeading=leg.UseEndHeading,
-    )
-    return out
-
-
-def gimbal_ids(config: cmasi.EntityConfiguration) -> list[int]:
-    return [
-        p.PayloadID
-        for p in config.PayloadConfigurationList
-        if isinstance(p, cmasi.GimbalConfiguration)
-    ]
-
-
-def has_camera(config: cmasi.EntityConfiguration, bands: list, on_gimbal: bool = False) -> bool:
-    """A camera of a wanted wavelength band (empty or AllAny = any), optionally on a gimbal."""
-    want = set(bands)
-    any_band = not want or cmasi.WavelengthBand.AllAny in want
-    gimballed: set[int] = set()
-    for p in config.PayloadConfigurationList:
-        if isinstance(p, cmasi.GimbalConfiguration):
-            gimballed.update(p.ContainedPayloadList)
-    for p in config.PayloadConfigurationList:
-        if not isinstance(p, cmasi.CameraConfiguration):
-            continue
-        band_ok = any_band or p.SupportedWavelengthBand in want
-        band_ok = band_ok or p.SupportedWavelengthBand == cmasi.WavelengthBand.AllAny
-        if band_ok and (not on_gimbal or p.PayloadID in gimballed):
-            return True
-    return False
+    return dataclasses.replace(leg, RouteID=route_id)
