@@ -7,12 +7,13 @@ from services.tasks import task_manager  # noqa: F401
 from services.routing import visibility_planner  # noqa: F401
 from services.automation import validator  # noqa: F401
 from services.automation import plan_builder  # noqa: F401
-from services.routing import aggregator  # noqa: F401
-from services.assignment import service  # noqa: F401
 from services.sensors import sensor_manager  # noqa: F401
+from services.routing import aggregator  # noqa: F401
 from services.tasks import area_search  # noqa: F401
+from services.assignment import service  # noqa: F401
 from services.routing import region_state  # noqa: F401
 from services.routing import osm_planner  # noqa: F401
 from services.tasks import line_search  # noqa: F401
 from services.tasks import loiter  # noqa: F401
 from services.tasks import must_fly  # noqa: F401
+from services import waypoint_plan_manager  # noqa: F401

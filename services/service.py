@@ -43,7 +43,7 @@ class Service:
         self.groups: list[str] = []
         self._handlers: dict[type, Callable[[LmcpObject], None]] = {}
         self._timers: list[Timer] = []
-        self.current: Envelope | None = None
+        self.envelope: Envelope | None = None  # the message being handled
 
     # -- life cycle ---------------------------------------------------------------------------
     def configure(self, element: ET.Element | None = None, **attrs: str) -> None:
@@ -107,11 +107,11 @@ class Service:
         for cls in ancestry(type(env.msg)):
             handler = self._handlers.get(cls)
             if handler is not None:
-                self.current = env
+                self.envelope = env
                 try:
                     handler(env.msg)
                 finally:
-                    self.current = None
+                    self.envelope = None
                 return
 
     def publish(self, msg: LmcpObject) -> None:
@@ -122,9 +122,9 @@ class Service:
 
     def reply(self, msg: LmcpObject) -> None:
         """Return-to-sender: address the service whose message is being handled."""
-        if self.current is None:
+        if self.envelope is None:
             raise RuntimeError("reply() outside a message handler")
-        self.bus.send(msg, to=self.current.sender, sender=self.name)
+        self.bus.send(msg, to=self.envelope.sender, sender=self.name)
 
     def status(self, kind: cmasi.ServiceStatusType, key: str, value: str = "") -> None:
         """Publish a ServiceStatus with one key/value pair."""

@@ -48,7 +48,7 @@ class OsmPlannerService(Service):
         self.speeds[cfg.ID] = float(cfg.NominalSpeed)
 
     def _on_request(self, req: route.RoutePlanRequest) -> None:
-        addressed = self.current is not None and self.current.to == GROUND_GROUP
+        addressed = self.envelope is not None and self.envelope.to == GROUND_GROUP
         speed = self.speeds.get(req.VehicleID)
         if speed is None and not addressed:
             return  # not a ground vehicle: another planner's

@@ -20,7 +20,7 @@ class Recorder(Service):
 
     def start(self):
         for t in self.types:
-            self.on(t, lambda m, t=t: self.seen.append((self.now_ms(), self.current.sender, m)))
+            self.on(t, lambda m, t=t: self.seen.append((self.now_ms(), self.envelope.sender, m)))
 
 
 def test_base_type_subscription_receives_descendants_once():

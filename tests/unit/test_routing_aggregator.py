@@ -26,7 +26,7 @@ class HoldingPlanner(Service):
 
     def start(self) -> None:
         self.held: list[tuple[str, route.RoutePlanRequest]] = []
-        self.on(route.RoutePlanRequest, lambda m: self.held.append((self.current.sender, m)))
+        self.on(route.RoutePlanRequest, lambda m: self.held.append((self.envelope.sender, m)))
         self.join("AircraftPathPlanner")
 
     def release(self, index: int, cost: int = 1000) -> None:
