@@ -211,3 +211,56 @@ class LocalSearch:
             if best is None or t < best[0]:
                 best = (t, s)
         return best
+
+
+def perturbed_descent(
+    ls: LocalSearch, routes: Routes, rounds: int | None = None, seed: int = 0
+) -> Routes:
+    """Iterated local search: move a few options (half from the longest route) to random
+    feasible places, descend again, keep the result if it scores better. Seeded, so the rounds
+    are the same every run; time (``ls.out_of_time``) or ``rounds`` ends it."""
+    import random
+
+    tb = ls.tb
+    rng = random.Random(seed)
+    best = [list(r) for r in routes]
+    best_score = tb.score([tb.route_time(vi, r) for vi, r in enumerate(best)])
+    done = 0
+    while not ls.out_of_time() and (rounds is None or done < rounds):
+        done += 1
+        trial = [list(r) for r in best]
+        fin = [tb.route_time(vi, r) for vi, r in enumerate(trial)]
+        longest = max(range(tb.V), key=lambda vi: (fin[vi], -vi))
+        picked: list[int] = []
+        for n in range(rng.randint(2, 4)):
+            pool = trial[longest] if n % 2 == 0 and trial[longest] else None
+            if pool is None:
+                nonempty = [r for r in trial if r]
+                if not nonempty:
+                    break
+                pool = rng.choice(nonempty)
+            picked.append(pool.pop(rng.randrange(len(pool))))
+        ok = True
+        for k in picked:
+            places = [
+                (vi, j)
+                for vi in range(tb.V)
+                if tb.inmin[vi][k] != INF
+                for j in range(len(trial[vi]) + 1)
+            ]
+            rng.shuffle(places)
+            for vi, j in places:
+                candidate = trial[vi][:j] + [k] + trial[vi][j:]
+                if tb.route_time(vi, candidate) != INF:
+                    trial[vi] = candidate
+                    break
+            else:
+                ok = False
+                break
+        if not ok or not ls._valid(trial):
+            continue
+        trial = ls.improve(trial)
+        score = tb.score([tb.route_time(vi, r) for vi, r in enumerate(trial)])
+        if score < best_score:
+            best, best_score = trial, score
+    return best

@@ -62,7 +62,10 @@ def build(
     travel: Mapping[tuple[int, tuple[int, int] | None, tuple[int, int]], int],
 ) -> Instance:
     """An instance from option keys: ``root`` atoms and ``travel`` use ``(TaskID, OptionID)``
-    (``None`` as "from" for the vehicle's start)."""
+    (``None`` as "from" for the vehicle's start). Options the formula never names are left out
+    (a task missing from TaskRelationships is never assigned)."""
+    used = {a.key for a in atoms(root)}
+    options = [o for o in options if (o.task, o.option) in used]
     index = {(o.task, o.option): i for i, o in enumerate(options)}
     legs: dict[tuple[int, int, int], int] = {}
     for (v, a, b), t in travel.items():
@@ -101,8 +104,6 @@ def from_messages(
             options.append(Option(task_id, o.OptionID, int(o.Cost), tuple(o.EligibleEntities)))
         compositions[task_id] = TaskComposition(plan.Composition, tuple(ids))
     root = mission_formula(request.OriginalRequest.TaskRelationships, task_list, compositions)
-    used = {a.key for a in atoms(root)}
-    options = [o for o in options if (o.task, o.option) in used]
     vehicles: list[int] = []
     travel: dict[tuple[int, tuple[int, int] | None, tuple[int, int]], int] = {}
     for c in matrix.CostMatrix:

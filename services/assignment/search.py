@@ -9,9 +9,16 @@ greedy answer. What differs:
   already flown plus the least added time of every option still needed; for MINMAX also that
   total shared over the vehicles, and for every still-needed option group the earliest any
   vehicle could finish it;
-- two orders of the same per-vehicle plans are one plan: after vehicle u's step, a vehicle
-  v < u may only take an option that was not already allowed before that step;
-- every new incumbent is polished by local search, which makes the bound bite early;
+- two orders of the same per-vehicle plans are one plan: steps of different vehicles that
+  commute are taken in order of the time each vehicle starts them (ties by vehicle), so after
+  vehicle u's step from time t, another vehicle v with (T_v, v) < (t, u) may only take an
+  option that was not already allowed before that step;
+- the first dive is the original's (no reduction), so its greedy answer is the original's; if
+  it meets only dead ends for a while it gives way to the reduced tree, which is complete;
+- every new incumbent is polished by local search, which makes the bound bite early; with a
+  time budget, a tree not exhausted in its first 40 % gives way to iterated local search
+  until 80 %, then the tree is searched again with that incumbent (a proof needs this last
+  search to finish);
 - ``node_limit > 0`` stops as the original does (once that many nodes exist and an assignment
   is known), 0 means no limit; ``time_budget_s`` bounds wall time via an injectable clock.
 """
@@ -23,10 +30,11 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from services.assignment.costs import INF, MINMAX, Tables
-from services.assignment.local import LocalSearch, trace
+from services.assignment.local import LocalSearch, perturbed_descent, trace
 from services.assignment.problem import Instance
 
 _INFO_CACHE_LIMIT = 200_000
+_DIVE_NODES = 50_000  # a first dive that finds nothing in this many nodes gives way
 
 
 @dataclass(frozen=True, slots=True)
@@ -85,6 +93,7 @@ class _Search:
         self.budget = time_budget_s if time_budget_s and time_budget_s > 0 else None
         self.clock = time_source
         self.t0 = time_source()
+        self.limit = self.budget
         self.local = LocalSearch(self.tb, self._out_of_time) if improve else None
         self.nodes = 0
         self.complete = 0
@@ -96,17 +105,43 @@ class _Search:
         self.T = [0] * self.tb.V
         self.last = [self.tb.start] * self.tb.V
         self.path: list[tuple[int, int]] = []
+        self.reduce = True
+        self.dive_nodes = 0
         self._info: dict[int, tuple[tuple[int, ...], int, int, list[list[float]]]] = {}
 
     def _out_of_time(self) -> bool:
-        if self.budget is not None and self.clock() - self.t0 >= self.budget:
-            self.stopped = self.stopped or "time"
-        return self.stopped == "time"
+        if self.limit is not None and self.clock() - self.t0 >= self.limit:
+            self.stopped = self.stopped or ("time" if self.limit == self.budget else "phase")
+        return self.stopped in ("time", "phase")
 
     def run(self) -> Result:
         self.nodes = 1  # the root, counted as the original counts it
-        self._dfs(0, 0, -1)
+        self.reduce, self.dive_nodes = False, self.nodes + _DIVE_NODES
+        self._dfs(0, 0, -1, 0)
+        if self.stopped:
+            return self._result()
+        self.reduce, self.dive_nodes = True, 0
+        if self.budget is not None and self.local is not None:
+            self.limit = 0.4 * self.budget
+        self._dfs(0, 0, -1, 0)
+        if self.stopped == "phase":
+            self.stopped, self.limit = "", 0.8 * self.budget
+            self._iterate()
+            self.stopped, self.limit = "", self.budget
+            self._dfs(0, 0, -1, 0)
         return self._result()
+
+    def _iterate(self) -> None:
+        """Iterated local search from the incumbent, if there is one."""
+        if self.best_routes is None:
+            return
+        tb = self.tb
+        routes = perturbed_descent(self.local, self.best_routes)
+        fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+        if tb.objective(fin) < self.best:
+            walked = trace(tb, routes)
+            if walked is not None:
+                self.best, self.best_routes, self.best_trace = tb.objective(fin), routes, walked
 
     # -- per-X facts ---------------------------------------------------------------------------
     def _facts(self, x: int) -> tuple[tuple[int, ...], int, int, list[list[float]]]:
@@ -141,8 +176,13 @@ class _Search:
         return lb
 
     # -- the tree ------------------------------------------------------------------------------
-    def _dfs(self, x: int, allowed_before: int, last_vi: int) -> None:
-        if self._out_of_time():
+    def _halted(self) -> bool:
+        if self.stopped:
+            return True
+        return not self.reduce and (self.best < INF or self.nodes >= self.dive_nodes)
+
+    def _dfs(self, x: int, allowed_before: int, last_vi: int, last_t: float) -> None:
+        if self._out_of_time() or self._halted():
             return
         nxt, allowed, lbsum, groups = self._facts(x)
         tb, T, last = self.tb, self.T, self.last
@@ -158,7 +198,12 @@ class _Search:
         children: list[tuple[float, float, int, int, int]] = []
         for k in nxt:
             for vi in range(tb.V):
-                if vi < last_vi and allowed_before >> k & 1:
+                if (
+                    self.reduce
+                    and vi != last_vi
+                    and allowed_before >> k & 1
+                    and (T[vi] < last_t or (T[vi] == last_t and vi < last_vi))
+                ):
                     continue
                 leg = tt[vi][last[vi]][k]
                 if leg is None:
@@ -174,14 +219,14 @@ class _Search:
                     children.append((c, step, len(children), k, vi))
         children.sort()
         for c, step, _, k, vi in children:
-            if self.stopped:
+            if self._halted():
                 return
             if c >= self.best:
                 continue
             old_t, old_last = T[vi], last[vi]
             T[vi], last[vi] = old_t + step, k
             self.path.append((k, vi))
-            self._dfs(x | 1 << k, allowed, vi)
+            self._dfs(x | 1 << k, allowed, vi, old_t)
             self.path.pop()
             T[vi], last[vi] = old_t, old_last
 

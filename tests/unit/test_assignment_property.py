@@ -12,7 +12,7 @@ from services.assignment.problem import Instance, Option, build
 from services.assignment.search import solve
 
 SETTINGS = settings(
-    max_examples=120,
+    max_examples=300,
     derandomize=True,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
@@ -48,7 +48,7 @@ def relationships(draw: st.DrawFn, tasks: list[int]) -> str:
 @st.composite
 def instances(draw: st.DrawFn) -> Instance:
     n_vehicles = draw(st.integers(1, 3))
-    n_tasks = draw(st.integers(1, 4 if n_vehicles < 3 else 3))
+    n_tasks = draw(st.integers(1, 5 if n_vehicles == 1 else 4))
     vehicles = [100 + i for i in range(n_vehicles)]
     tasks = [i + 1 for i in range(n_tasks)]
     options: list[Option] = []
