@@ -18,12 +18,13 @@ from services.geometry.zones import to_xy
 from services.messages import cmasi
 from services.runner import build
 from services.scenario import load_scenario
-from tests.conftest import SCENARIOS
+from tests.conftest import ROOT, SCENARIOS
 
 CFGS = {
     "00_Template": SCENARIOS / "openuxas/00_Template/cfg_Template.xml",
     "02_WaterwaySearch": SCENARIOS / "openuxas/02_Example_WaterwaySearch/cfg_WaterwaySearch.xml",
     "05_AssignTasks": SCENARIOS / "openuxas/05_AssignTasks/AssignTasks_cfg.xml",
+    "demo": ROOT / "gcs/demo/cfg_Demo.xml",  # ours: three aircraft, a circle keep-out
 }
 SAMPLE_M = 5.0
 
