@@ -1,0 +1,242 @@
+"""MAVLink telemetry → cmasi.AirVehicleState, one assembler per vehicle.
+
+The assembler is pure: it is fed decoded messages (name + field dict, as mavsdk's MavlinkDirect
+plugin hands them over) and keeps the latest of each. Every GLOBAL_POSITION_INT closes one
+AirVehicleState, so states come at the vehicle's position rate and carry that sample's
+time_boot_ms as Time (the vehicle's own clock, which for the sim is sim time). MISSION_CURRENT
+goes through the uploaded mission's seq map to CurrentWaypoint and AssociatedTasks.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+from gcs.mission_items import MissionMap
+from services.messages import cmasi
+
+MAV_AUTOPILOT_ARDUPILOTMEGA = 3
+MAV_COMP_ID_AUTOPILOT1 = 1
+MAV_MODE_FLAG_CUSTOM_MODE_ENABLED = 1
+MISSION_STATE_NO_MISSION = 1
+MISSION_STATE_COMPLETE = 5
+UINT16_UNKNOWN = 65535
+
+# ArduPlane custom_mode numbers.
+PLANE_AUTO, PLANE_RTL, PLANE_LOITER, PLANE_GUIDED, PLANE_CIRCLE = 10, 11, 12, 15, 1
+PLANE_LOITER_MODES = {PLANE_RTL, PLANE_LOITER, PLANE_GUIDED, PLANE_CIRCLE}
+# PX4 custom_mode: main mode in bits 16..23, sub mode in bits 24..31.
+PX4_MAIN_AUTO = 4
+PX4_SUB_LOITER, PX4_SUB_MISSION, PX4_SUB_RTL = 3, 4, 5
+PX4_LOITER_SUBS = {PX4_SUB_LOITER, PX4_SUB_RTL}
+
+ENERGY_RATE_WINDOW_MS = 60_000
+
+
+def navigation_mode(autopilot: int, base_mode: int, custom_mode: int) -> cmasi.NavigationMode:
+    """The NavigationMode of a HEARTBEAT: Waypoint while flying a mission (ArduPlane AUTO, PX4
+    AUTO.MISSION), Loiter while holding/circling/returning, FlightDirector otherwise."""
+    if not base_mode & MAV_MODE_FLAG_CUSTOM_MODE_ENABLED and custom_mode == 0:
+        return cmasi.NavigationMode.FlightDirector
+    if autopilot == MAV_AUTOPILOT_ARDUPILOTMEGA:
+        if custom_mode == PLANE_AUTO:
+            return cmasi.NavigationMode.Waypoint
+        if custom_mode in PLANE_LOITER_MODES:
+            return cmasi.NavigationMode.Loiter
+        return cmasi.NavigationMode.FlightDirector
+    main, sub = (custom_mode >> 16) & 0xFF, (custom_mode >> 24) & 0xFF
+    if main == PX4_MAIN_AUTO and sub == PX4_SUB_MISSION:
+        return cmasi.NavigationMode.Waypoint
+    if main == PX4_MAIN_AUTO and sub in PX4_LOITER_SUBS:
+        return cmasi.NavigationMode.Loiter
+    return cmasi.NavigationMode.FlightDirector
+
+
+def is_mission_mode(autopilot: int, base_mode: int, custom_mode: int) -> bool:
+    """True when the HEARTBEAT says the vehicle flies its mission (AUTO / AUTO.MISSION)."""
+    return navigation_mode(autopilot, base_mode, custom_mode) == cmasi.NavigationMode.Waypoint
+
+
+def body_velocity(
+    vn: float, ve: float, vd: float, roll: float, pitch: float, yaw: float
+) -> tuple[float, float, float]:
+    """NED velocity rotated into the body frame (u forward, v right, w down); angles in rad."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    u = cp * cy * vn + cp * sy * ve - sp * vd
+    v = (sr * sp * cy - cr * sy) * vn + (sr * sp * sy + cr * cy) * ve + sr * cp * vd
+    w = (cr * sp * cy + sr * sy) * vn + (cr * sp * sy - sr * cy) * ve + cr * cp * vd
+    return u, v, w
+
+
+@dataclass
+class MissionProgress:
+    """Where the vehicle is in its uploaded mission, from MISSION_CURRENT / MISSION_ITEM_REACHED."""
+
+    current: int = 0  # MISSION_CURRENT seq; == total once the mission is complete
+    total: int = 0  # items of the mission the gcs uploaded
+    reached: list[int] = field(default_factory=list)  # seqs, in MISSION_ITEM_REACHED order
+    waypoints_reached: list[int] = field(default_factory=list)  # distinct waypoint Numbers
+    finished: bool = False
+
+
+class TelemetryAssembler:
+    """Latest telemetry of one vehicle, closed into an AirVehicleState at each position sample."""
+
+    def __init__(self, entity_id: int) -> None:
+        self.entity_id = entity_id
+        self.mission: MissionMap | None = None
+        self.progress = MissionProgress()
+        self.autopilot = 0
+        self.base_mode = 0
+        self.custom_mode = 0
+        self.heartbeat_seen = False
+        self._attitude: dict = {}
+        self._hud: dict = {}
+        self._energy: float | None = None
+        self._energy_history: deque[tuple[int, float]] = deque()
+        self._mission_seq: int | None = None
+        self._mission_state = 0
+        self._mission_ok = False
+        self._shown: tuple[int, list[int]] = (0, [])
+        self.last_time_ms = 0
+
+    def set_mission(self, mission: MissionMap) -> None:
+        """Adopt the seq map of a mission the vehicle has just accepted."""
+        self.mission = mission
+        self.progress = MissionProgress(total=len(mission.items))
+        self._mission_seq = None
+        self._mission_ok = False
+
+    @property
+    def mode(self) -> cmasi.NavigationMode:
+        return navigation_mode(self.autopilot, self.base_mode, self.custom_mode)
+
+    @property
+    def in_mission_mode(self) -> bool:
+        return self.heartbeat_seen and self.mode == cmasi.NavigationMode.Waypoint
+
+    def feed(
+        self, name: str, fields: dict, component_id: int = MAV_COMP_ID_AUTOPILOT1
+    ) -> cmasi.AirVehicleState | None:
+        """Take one decoded message; return the AirVehicleState it closes, if it closes one."""
+        if name == "GLOBAL_POSITION_INT":
+            return self._state(fields)
+        if name == "ATTITUDE":
+            self._attitude = fields
+        elif name == "VFR_HUD":
+            self._hud = fields
+        elif name == "HEARTBEAT":
+            if component_id == MAV_COMP_ID_AUTOPILOT1:
+                self.autopilot = int(fields.get("autopilot", 0))
+                self.base_mode = int(fields.get("base_mode", 0))
+                self.custom_mode = int(fields.get("custom_mode", 0))
+                self.heartbeat_seen = True
+        elif name in ("SYS_STATUS", "BATTERY_STATUS"):
+            remaining = int(fields.get("battery_remaining", -1))
+            if 0 <= remaining <= 100:
+                self._energy = float(remaining)
+                self._energy_history.append((self.last_time_ms, float(remaining)))
+                while self.last_time_ms - self._energy_history[0][0] > ENERGY_RATE_WINDOW_MS:
+                    self._energy_history.popleft()
+        elif name == "MISSION_CURRENT":
+            self._mission_current(fields)
+        elif name == "MISSION_ITEM_REACHED":
+            self._item_reached(int(fields.get("seq", 0)))
+        return None
+
+    def _mission_current(self, fields: dict) -> None:
+        self._mission_seq = int(fields.get("seq", 0))
+        self._mission_state = int(fields.get("mission_state", 0))
+        self._mission_ok = self._mission_known(fields)
+        if self.mission is None or not self._mission_ok:
+            return
+        total = len(self.mission.items)
+        self.progress.current = min(self._mission_seq, total)
+        if self._mission_seq >= total or self._mission_state == MISSION_STATE_COMPLETE:
+            self.progress.current = total
+            self.progress.finished = total > 0
+
+    def _mission_known(self, fields: dict) -> bool:
+        """Whether MISSION_CURRENT speaks of the mission we uploaded: a vehicle that reports no
+        mission, or a different item count (e.g. it restarted), does not."""
+        if self.mission is None or self._mission_state == MISSION_STATE_NO_MISSION:
+            return False
+        reported = int(fields.get("total", 0))
+        return reported in (0, UINT16_UNKNOWN) or reported == len(self.mission.items)
+
+    def _item_reached(self, seq: int) -> None:
+        self.progress.reached.append(seq)
+        if self.mission is not None and seq in self.mission.waypoint_of_seq:
+            number = self.mission.waypoint_of_seq[seq]
+            if number not in self.progress.waypoints_reached:
+                self.progress.waypoints_reached.append(number)
+
+    def _waypoint(self) -> tuple[int, list[int]]:
+        """CurrentWaypoint and AssociatedTasks: the waypoint Number of MISSION_CURRENT's seq; once
+        the mission is complete, the last waypoint with no tasks (its task legs are flown).
+        Until MISSION_CURRENT speaks of a newly uploaded mission, the last answer holds, so a
+        replacement in flight shows no gap; a vehicle that reports no mission shows none."""
+        m = self.mission
+        if m is None or not m.items or self._mission_state == MISSION_STATE_NO_MISSION:
+            self._shown = (0, [])
+        elif self._mission_seq is not None and self._mission_ok:
+            if self._mission_seq >= len(m.items) or self._mission_state == MISSION_STATE_COMPLETE:
+                self._shown = (m.waypoint_of_seq[len(m.items) - 1], [])
+            else:
+                seq = self._mission_seq
+                self._shown = (m.waypoint_of_seq.get(seq, 0), list(m.tasks_at(seq)))
+        return self._shown
+
+    def _energy_rate(self) -> float:
+        """Percent per second lost over the last minute of vehicle time (0 until it changes)."""
+        if len(self._energy_history) < 2:
+            return 0.0
+        (t0, e0), (t1, e1) = self._energy_history[0], self._energy_history[-1]
+        return (e0 - e1) / ((t1 - t0) / 1000.0) if t1 > t0 else 0.0
+
+    def _state(self, g: dict) -> cmasi.AirVehicleState:
+        self.last_time_ms = int(g.get("time_boot_ms", 0))
+        vn, ve, vd = (float(g.get(k, 0)) / 100.0 for k in ("vx", "vy", "vz"))
+        a = self._attitude
+        roll, pitch, yaw = (float(a.get(k, 0.0)) for k in ("roll", "pitch", "yaw"))
+        hdg = int(g.get("hdg", UINT16_UNKNOWN))
+        heading = hdg / 100.0 if hdg != UINT16_UNKNOWN else math.degrees(yaw) % 360.0
+        if not a:
+            yaw = math.radians(heading)
+        u, v, w = body_velocity(vn, ve, vd, roll, pitch, yaw)
+        groundspeed = math.hypot(vn, ve)
+        course = math.degrees(math.atan2(ve, vn)) % 360.0 if groundspeed > 0.1 else heading
+        waypoint, tasks = self._waypoint()
+        mission = self.mission
+        return cmasi.AirVehicleState(
+            ID=self.entity_id,
+            u=u,
+            v=v,
+            w=w,
+            Heading=heading,
+            Pitch=math.degrees(pitch),
+            Roll=math.degrees(roll),
+            p=math.degrees(float(a.get("rollspeed", 0.0))),
+            q=math.degrees(float(a.get("pitchspeed", 0.0))),
+            r=math.degrees(float(a.get("yawspeed", 0.0))),
+            Course=course,
+            Groundspeed=groundspeed,
+            Location=cmasi.Location3D(
+                Latitude=int(g.get("lat", 0)) / 1e7,
+                Longitude=int(g.get("lon", 0)) / 1e7,
+                Altitude=int(g.get("alt", 0)) / 1000.0,
+                AltitudeType=cmasi.AltitudeType.MSL,
+            ),
+            EnergyAvailable=self._energy if self._energy is not None else 100.0,
+            ActualEnergyRate=self._energy_rate(),
+            CurrentWaypoint=waypoint,
+            CurrentCommand=mission.command_id if mission is not None else 0,
+            Mode=self.mode,
+            AssociatedTasks=tasks,
+            Time=self.last_time_ms,
+            Airspeed=float(self._hud.get("airspeed", groundspeed)),
+            VerticalSpeed=-vd,
+        )

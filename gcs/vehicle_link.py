@@ -1,0 +1,231 @@
+"""One vehicle seen through mavsdk: its message pump (telemetry → AirVehicleState), and its mission
+upload, arm and start. The Fleet (gcs.link) discovers vehicles and owns one VehicleLink each."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import logging
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from mavsdk.asyncio.plugins.action import ActionAsync
+from mavsdk.asyncio.plugins.mavlink_direct import MavlinkDirectAsync, MavlinkMessage
+from mavsdk.asyncio.plugins.mission_raw import MissionItem as MavsdkItem
+from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync
+
+from gcs.mission_items import MissionItem, MissionMap
+from gcs.telemetry import MissionProgress, TelemetryAssembler
+from services.messages import cmasi
+
+log = logging.getLogger(__name__)
+
+MAV_CMD_MISSION_START = 300
+MAV_MODE_FLAG_SAFETY_ARMED = 128
+MAV_RESULT_ACCEPTED = 0
+MODE_WAIT_S = 2.0
+
+
+class LinkError(RuntimeError):
+    """A vehicle did not answer, or refused what the gcs asked of it."""
+
+
+@dataclass(frozen=True)
+class UploadReport:
+    """What one mission upload did, for the operator and the flight JSON."""
+
+    entity_id: int
+    sysid: int
+    command_id: int
+    items: int
+    fence_items: int
+    seconds: float  # wall time from the first MISSION_COUNT to the vehicle flying it
+    replaced: bool  # True: the vehicle was already flying a mission and switched without a stop
+
+
+def mavsdk_items(items: Sequence[MissionItem]) -> list[MavsdkItem]:
+    """Our MISSION_ITEM_INT dataclasses as mavsdk MissionRaw items."""
+    return [
+        MavsdkItem(
+            seq=i.seq,
+            frame=i.frame,
+            command=i.command,
+            current=i.current,
+            autocontinue=i.autocontinue,
+            param1=float(i.param1),
+            param2=float(i.param2),
+            param3=float(i.param3),
+            param4=float(i.param4),
+            x=int(i.x),
+            y=int(i.y),
+            z=float(i.z),
+            mission_type=i.mission_type,
+        )
+        for i in items
+    ]
+
+
+class VehicleLink:
+    """A discovered vehicle: telemetry in, missions and commands out. Built by gcs.link.Fleet."""
+
+    def __init__(self, system, sysid: int, entity_id: int) -> None:
+        self.system = system
+        self.sysid = sysid
+        self.entity_id = entity_id
+        self.assembler = TelemetryAssembler(entity_id)
+        self.last_heard = time.monotonic()
+        self.lost = False
+        self.messages = 0
+        self.states = 0
+        self.last_state: cmasi.AirVehicleState | None = None
+        self.uploads: list[UploadReport] = []
+        self._mission_raw = MissionRawAsync(system)
+        self._action = ActionAsync(system)
+        self._direct = MavlinkDirectAsync(system)
+        self._pump_task: asyncio.Task | None = None
+
+    @property
+    def name(self) -> str:
+        return f"vehicle {self.entity_id} (sysid {self.sysid})"
+
+    @property
+    def mission(self) -> MissionMap | None:
+        return self.assembler.mission
+
+    @property
+    def progress(self) -> MissionProgress:
+        return self.assembler.progress
+
+    def start_pump(
+        self,
+        on_state: Callable[[cmasi.AirVehicleState], None] | None,
+        on_heard: Callable[[VehicleLink, float], None],
+    ) -> None:
+        """Start reading this vehicle's messages on the running loop."""
+        self._pump_task = asyncio.get_running_loop().create_task(
+            self._pump(on_state, on_heard), name=f"gcs-pump-{self.sysid}"
+        )
+
+    async def _pump(self, on_state, on_heard) -> None:
+        async for msg in self._direct.subscribe_message(""):
+            now = time.monotonic()
+            gap, self.last_heard = now - self.last_heard, now
+            self.messages += 1
+            if self.lost:
+                on_heard(self, gap)
+            try:
+                fields = json.loads(msg.fields_json)
+            except ValueError:
+                continue
+            state = self.assembler.feed(msg.message_name, fields, msg.component_id)
+            if state is None:
+                continue
+            self.states += 1
+            self.last_state = state
+            if on_state is not None:
+                try:
+                    on_state(state)
+                except Exception:  # a faulty consumer must not stop the telemetry
+                    log.exception("on_state failed for %s", self.name)
+
+    async def close(self) -> None:
+        """Stop the pump and release the plugins (before the Mavsdk instance goes)."""
+        if self._pump_task is not None:
+            self._pump_task.cancel()
+            await asyncio.gather(self._pump_task, return_exceptions=True)
+        for plugin in (self._direct, self._mission_raw, self._action):
+            plugin.destroy()
+
+    async def _call(self, what: str, coro, timeout_s: float):
+        try:
+            return await asyncio.wait_for(coro, timeout_s)
+        except TimeoutError:
+            raise LinkError(f"{self.name}: {what}: no answer within {timeout_s:g} s") from None
+        except LinkError:
+            raise
+        except Exception as e:  # mavsdk's MissionRawError / ActionError carry the result
+            raise LinkError(f"{self.name}: {what} refused: {e}") from e
+
+    async def fly(
+        self,
+        mission: MissionMap,
+        fence: Sequence[MissionItem] | None = None,
+        timeout_s: float = 10.0,
+    ) -> UploadReport:
+        """Upload the fence (if given) and the mission, then make the vehicle fly it: arm and
+        start when it is not flying a mission yet; a vehicle already in mission mode switches to
+        the new list at its first item with no stop in between."""
+        if not mission.items:
+            raise LinkError(f"{self.name}: MissionCommand {mission.command_id} has no items")
+        t0 = time.monotonic()
+        if fence:
+            await self._call(
+                "fence upload", self._mission_raw.upload_geofence(mavsdk_items(fence)), timeout_s
+            )
+        await self._call(
+            f"upload of {len(mission.items)} mission items",
+            self._mission_raw.upload_mission(mavsdk_items(mission.items)),
+            timeout_s,
+        )
+        self.assembler.set_mission(mission)
+        replaced = self.assembler.in_mission_mode
+        if replaced:
+            await self._call(
+                "set current item 0", self._mission_raw.set_current_mission_item(0), timeout_s
+            )
+        else:
+            await self.start(timeout_s)
+        report = UploadReport(
+            entity_id=self.entity_id,
+            sysid=self.sysid,
+            command_id=mission.command_id,
+            items=len(mission.items),
+            fence_items=len(fence or ()),
+            seconds=time.monotonic() - t0,
+            replaced=replaced,
+        )
+        self.uploads.append(report)
+        return report
+
+    async def start(self, timeout_s: float = 10.0) -> None:
+        """Arm (unless armed) and start the uploaded mission; confirmed by the HEARTBEAT's mode.
+        mavsdk's start_mission sends DO_SET_MODE in the autopilot's own encoding; a vehicle
+        that is not in mission mode soon after gets MAV_CMD_MISSION_START as well."""
+        if not self.assembler.base_mode & MAV_MODE_FLAG_SAFETY_ARMED:
+            await self._call("arm", self._action.arm(), timeout_s)
+        await self._call("start mission", self._mission_raw.start_mission(), timeout_s)
+        if await self._wait_mission_mode(MODE_WAIT_S):
+            return
+        await self.command_long(MAV_CMD_MISSION_START, timeout_s=timeout_s)
+        if not await self._wait_mission_mode(MODE_WAIT_S):
+            raise LinkError(
+                f"{self.name}: accepted the mission start but its HEARTBEAT still shows "
+                f"custom_mode {self.assembler.custom_mode}, not a mission mode"
+            )
+
+    async def _wait_mission_mode(self, seconds: float) -> bool:
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            if self.assembler.in_mission_mode:
+                return True
+            await asyncio.sleep(0.01)
+        return self.assembler.in_mission_mode
+
+    async def command_long(self, command: int, *params: float, timeout_s: float = 10.0) -> None:
+        """Send a COMMAND_LONG (params 1..7, missing ones 0) and require MAV_RESULT_ACCEPTED."""
+        p = [float(x) for x in params] + [0.0] * (7 - len(params))
+        fields = {"target_system": self.sysid, "target_component": 1, "command": command}
+        fields.update({f"param{i + 1}": (0.0 if math.isnan(v) else v) for i, v in enumerate(p)})
+        fields["confirmation"] = 0
+        msg = MavlinkMessage(
+            message_name="COMMAND_LONG",
+            target_system_id=self.sysid,
+            target_component_id=1,
+            fields_json=json.dumps(fields),
+        )
+        ack = await self._call(f"command {command}", self._direct.send_command(msg), timeout_s)
+        result = json.loads(ack.fields_json or "{}").get("result")
+        if result != MAV_RESULT_ACCEPTED:
+            raise LinkError(f"{self.name}: command {command} answered MAV_RESULT {result}")
