@@ -207,28 +207,22 @@ class VisibilityMap:
         return seen[rows] == 1
 
     def _best_pair(self, sa: np.ndarray, ea: np.ndarray) -> tuple[int, int] | None:
-        """The visible (entry node, exit node) pair of least total length, testing visibility
-        lazily in order of increasing length (most legs need only a few tests)."""
+        """The visible (entry node, exit node) pair of least total length. Every candidate's
+        visibility is tested in one vectorised call per end point (and remembered per point):
+        cheaper than testing lazily in Python for graphs of a few hundred corners."""
         su, sv = self._candidates(sa), self._candidates(ea)
         if not len(su[0]) or not len(sv[0]):
             return None
-        total = su[1][:, None] + self.dist[np.ix_(su[0], sv[0])] + sv[1][None, :]
-        batch = 4
-        while True:
-            flat = total.ravel()
-            k = int(np.argmin(flat))
-            if not math.isfinite(flat[k]):
-                return None
-            a, b = divmod(k, total.shape[1])
-            rows_best = _smallest(total.min(axis=1), batch)
-            cols_best = _smallest(total.min(axis=0), batch)
-            rows = np.unique(np.append(rows_best, a))
-            cols = np.unique(np.append(cols_best, b))
-            total[rows[~self._sees(sa, su, rows)], :] = np.inf
-            total[:, cols[~self._sees(ea, sv, cols)]] = np.inf
-            if math.isfinite(total[a, b]):
-                return int(su[0][a]), int(sv[0][b])
-            batch *= 2
+        ru = np.flatnonzero(self._sees(sa, su, np.arange(len(su[0]))))
+        cv = np.flatnonzero(self._sees(ea, sv, np.arange(len(sv[0]))))
+        if not len(ru) or not len(cv):
+            return None
+        total = su[1][ru][:, None] + self.dist[np.ix_(su[0][ru], sv[0][cv])] + sv[1][cv][None, :]
+        k = int(np.argmin(total))
+        if not math.isfinite(total.flat[k]):
+            return None
+        a, b = divmod(k, total.shape[1])
+        return int(su[0][ru[a]]), int(sv[0][cv[b]])
 
     # -- points -------------------------------------------------------------------------------
     def forbidden(self, x: float, y: float) -> str | None:
@@ -306,13 +300,6 @@ def _tangent(nodes: _Nodes, idx: np.ndarray, other: np.ndarray) -> np.ndarray:
     cb = _cross(d, nodes.to_next[idx])
     scale = (d[..., 0] ** 2 + d[..., 1] ** 2) * nodes.arm[idx]
     return ca * cb >= -1e-12 * scale
-
-
-def _smallest(values: np.ndarray, k: int) -> np.ndarray:
-    """Indices of the k smallest values (any order; all of them when there are fewer)."""
-    if len(values) <= k:
-        return np.arange(len(values))
-    return np.argpartition(values, k)[:k]
 
 
 def _dedupe(pts: list[tuple[float, float]]) -> list[tuple[float, float]]:
