@@ -22,13 +22,12 @@ class LocalFrame:
     lat0: float
     lon0: float
 
-    @property
-    def _radii(self) -> tuple[float, float]:
+    def __post_init__(self) -> None:
         s = math.sin(math.radians(self.lat0))
         w = math.sqrt(1.0 - _E2 * s * s)
         meridian = _A * (1.0 - _E2) / (w**3)
-        normal = _A / w
-        return meridian, normal * math.cos(math.radians(self.lat0))
+        normal = _A / w * math.cos(math.radians(self.lat0))
+        object.__setattr__(self, "_radii", (meridian, normal))  # metres per radian, cached
 
     def to_ne(self, lat: float, lon: float) -> tuple[float, float]:
         """(north, east) metres of a lat/lon point."""

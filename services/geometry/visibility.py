@@ -279,6 +279,31 @@ class VisibilityMap:
         pts = _dedupe([tuple(start), s, *middle, e, tuple(end)])
         return Route(pts, path_length(pts))
 
+    def routes(
+        self, legs: Sequence[tuple[tuple[float, float], tuple[float, float]]]
+    ) -> list[Route | NoRoute]:
+        """Many legs at once: the same answers as :meth:`route`, with the straight-line test of
+        every leg done in one vectorised call (most legs of a cost matrix are straight)."""
+        out: list[Route | NoRoute | None] = [None] * len(legs)
+        direct_idx, lines = [], []
+        for k, (start, end) in enumerate(legs):
+            (why_s, s), (why_e, e) = self._entry(*start), self._entry(*end)
+            if why_s or why_e:
+                out[k] = self.route(start, end)
+            else:
+                direct_idx.append(k)
+                lines.append((s, e))
+        if lines:
+            clear = self.clear(shapely.linestrings(np.array(lines, dtype=float)))
+            for k, (s, e), ok in zip(direct_idx, lines, clear, strict=True):
+                if ok:
+                    start, end = legs[k]
+                    pts = _dedupe([tuple(start), s, e, tuple(end)])
+                    out[k] = Route(pts, path_length(pts))
+                else:
+                    out[k] = self.route(*legs[k])
+        return out
+
     def length(self, start: tuple[float, float], end: tuple[float, float]) -> float:
         """Route length in metres, or -1 when there is none."""
         r = self.route(start, end)

@@ -13,7 +13,7 @@ import math
 from dataclasses import dataclass
 
 from services.geometry.smoothing import smooth
-from services.geometry.visibility import Route, VisibilityMap
+from services.geometry.visibility import NoRoute, Route, VisibilityMap
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, vehicles
 from services.routing.regions import RegionBook
@@ -102,7 +102,17 @@ class RoutePlannerVisibilityService(Service):
             )
             plans = [_failed(c.RouteID, why) for c in req.RouteRequests]
         else:
-            plans = [self._plan(vmap, params, c, req.IsCostOnlyRequest) for c in req.RouteRequests]
+            frame = self.context.frame
+            found = vmap.routes(
+                [
+                    (to_xy(frame, c.StartLocation), to_xy(frame, c.EndLocation))
+                    for c in req.RouteRequests
+                ]
+            )
+            plans = [
+                self._plan(vmap, params, c, f, req.IsCostOnlyRequest)
+                for c, f in zip(req.RouteRequests, found, strict=True)
+            ]
         self.reply(
             route.RoutePlanResponse(
                 ResponseID=req.RequestID,
@@ -118,10 +128,10 @@ class RoutePlannerVisibilityService(Service):
         vmap: VisibilityMap,
         params: VehicleParams,
         leg: route.RouteConstraints,
+        found: Route | NoRoute,
         cost_only: bool,
     ) -> route.RoutePlan:
         frame = self.context.frame
-        found = vmap.route(to_xy(frame, leg.StartLocation), to_xy(frame, leg.EndLocation))
         if not isinstance(found, Route):
             return _failed(leg.RouteID, found.reason)
         plan = route.RoutePlan(

@@ -6,7 +6,9 @@ Prints figures measured in this one run (nothing here is asserted by the tests):
 1. small instances (≤ 3 vehicles × 7 tasks): our cost vs the brute-force optimum, and times;
 2. 2 vehicles × 72 line-search tasks (forward/reverse options): cost after < 2 s vs greedy;
 3. 8 vehicles × 16 tasks, MINMAX: our best in 1.5 s vs OR-Tools' routing solver in 10 s on the
-   same cost matrix (open routes, minimise the longest route time): ratio, target ≤ 1.02.
+   same cost matrix (open routes, minimise the longest route time): ratio, target ≤ 1.02;
+4. 05_AssignTasks through the whole pipeline on the bus: wall seconds from the AutomationRequest
+   to its AutomationResponse, target < 0.3 s.
 Instances are random points in a plane, straight-line travel at a fixed speed.
 """
 
@@ -137,6 +139,41 @@ def versus_ortools(seeds: int, or_seconds: float) -> None:
     print(f"   -> worst ratio {max(ratios):.4f} (target <= 1.02)")
 
 
+def assign_tasks_end_to_end(repeats: int = 3) -> None:
+    """Wall time of 05_AssignTasks' request → response, scenario messages before it excluded."""
+    from pathlib import Path
+
+    from services.bus import Bus
+    from services.messages import cmasi
+    from services.runner import build
+    from services.scenario import load_scenario
+
+    cfg = (
+        Path(__file__).resolve().parents[3]
+        / "shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg.xml"
+    )
+    print("4. 05_AssignTasks AutomationRequest -> AutomationResponse (whole pipeline, wall)")
+    for k in range(repeats):
+        scenario = load_scenario(cfg)
+        bus = Bus()
+        answered: list[float] = []
+
+        def see(env, answered=answered) -> None:
+            if type(env.msg) is cmasi.AutomationResponse:
+                answered.append(time.perf_counter())
+
+        bus.observers.append(see)
+        run = build(scenario, bus)
+        request_at = next(
+            m.t_ms for m in scenario.messages if isinstance(m.msg, cmasi.AutomationRequest)
+        )
+        bus.run_until(request_at - 1)
+        t0 = time.perf_counter()
+        run.run()
+        wall = answered[0] - t0 if answered else float("nan")
+        print(f"   run {k + 1}: {wall:.3f} s (target < 0.3 s, ratio {wall / 0.3:.2f})")
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer seeds, shorter OR-Tools runs")
@@ -145,6 +182,7 @@ def main(argv: list[str] | None = None) -> int:
     small(seeds)
     long_lines(seeds)
     versus_ortools(seeds, 2.0 if args.quick else 10.0)
+    assign_tasks_end_to_end()
     return 0
 
 
