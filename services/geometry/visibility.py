@@ -146,6 +146,7 @@ class VisibilityMap:
             self._adj.append((nbrs, weights))
         self._cache: dict[tuple[float, float], list] = {}
         self._points: dict[tuple[float, float], tuple[str | None, tuple[float, float]]] = {}
+        self._legs: dict[tuple, Route | NoRoute] = {}  # vehicles of one region share legs
 
     # -- visibility ---------------------------------------------------------------------------
     def clear(self, lines: np.ndarray) -> np.ndarray:
@@ -262,7 +263,17 @@ class VisibilityMap:
 
     # -- legs ---------------------------------------------------------------------------------
     def route(self, start: tuple[float, float], end: tuple[float, float]) -> Route | NoRoute:
-        """Shortest path from start to end, or why there is none."""
+        """Shortest path from start to end, or why there is none (remembered per leg)."""
+        key = (round(start[0], 3), round(start[1], 3), round(end[0], 3), round(end[1], 3))
+        hit = self._legs.get(key)
+        if hit is None:
+            hit = self._route(start, end)
+            if len(self._legs) >= CACHE_POINTS:
+                self._legs.pop(next(iter(self._legs)))
+            self._legs[key] = hit
+        return hit
+
+    def _route(self, start: tuple[float, float], end: tuple[float, float]) -> Route | NoRoute:
         (why_s, s), (why_e, e) = self._entry(*start), self._entry(*end)
         for what, why in (("start", why_s), ("end", why_e)):
             if why:

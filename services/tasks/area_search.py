@@ -143,6 +143,7 @@ class CmasiAreaSearchTaskService(TaskService):
     def _on_footprint_response(self, msg: uxtask.SensorFootprintResponse) -> None:
         by_option = {f.FootprintResponseID: f for f in msg.Footprints}
         allowed = allowed_area(self, self.request_region())
+        self._pieces: dict[tuple, list] = {}  # vehicles with the same footprint share lanes
         for oid in sorted(self.options):
             plan = self.options[oid]
             f = by_option.get(oid)
@@ -171,14 +172,19 @@ class CmasiAreaSearchTaskService(TaskService):
         """Lane pieces (with their heading) joined by turns, RouteIDs from 2."""
         config = plan.extra["vehicle"]
         frame = self.context.frame
-        lanes = lane_passes(
-            self.boundary,
+        key = (
             plan.extra["heading"],
             spacing,
             f.HorizontalToLeadingEdge,
             f.HorizontalToTrailingEdge,
         )
-        pieces = [(a, b, h) for start, end, h in lanes for a, b in clip_lane(start, end, allowed)]
+        pieces = self._pieces.get(key)
+        if pieces is None:
+            lanes = lane_passes(self.boundary, *key)
+            pieces = [
+                (a, b, h) for start, end, h in lanes for a, b in clip_lane(start, end, allowed)
+            ]
+            self._pieces[key] = pieces
         legs: list[route.RouteConstraints] = []
 
         def point(p: tuple[float, float]) -> cmasi.Location3D:
