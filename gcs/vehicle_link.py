@@ -9,7 +9,7 @@ import logging
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 from mavsdk.asyncio.plugins.action import ActionAsync
 from mavsdk.asyncio.plugins.mavlink_direct import MavlinkDirectAsync, MavlinkMessage
@@ -23,6 +23,9 @@ from services.messages import cmasi
 log = logging.getLogger(__name__)
 
 MAV_CMD_MISSION_START = 300
+# What every mission-capable autopilot flies; a vehicle refusing the rest (gimbal, ROI, camera)
+# still gets the route.
+CORE_COMMANDS = frozenset({16, 17, 18, 19, 20, 21, 22, 177, 178})
 MAV_MODE_FLAG_SAFETY_ARMED = 128
 MAV_RESULT_ACCEPTED = 0
 MODE_WAIT_S = 2.0
@@ -43,6 +46,25 @@ class UploadReport:
     fence_items: int
     seconds: float  # wall time from the first MISSION_COUNT to the vehicle flying it
     replaced: bool  # True: the vehicle was already flying a mission and switched without a stop
+    dropped: list[int] = field(default_factory=list)  # MAV_CMDs left out: the vehicle refused them
+
+
+def route_only(mission: MissionMap) -> tuple[MissionMap, list[int]]:
+    """The mission without its payload items (anything outside CORE_COMMANDS), renumbered, with
+    the seq map kept; and the commands left out. mission_items() emits no DO_JUMP, so no jump
+    target needs renumbering."""
+    out = MissionMap(mission.vehicle_id, mission.command_id)
+    out.tasks_of_waypoint = dict(mission.tasks_of_waypoint)
+    out.untranslated = list(mission.untranslated)
+    dropped: list[int] = []
+    for item in mission.items:
+        if item.command not in CORE_COMMANDS:
+            dropped.append(item.command)
+            continue
+        seq = len(out.items)
+        out.items.append(replace(item, seq=seq, current=int(seq == 0)))
+        out.waypoint_of_seq[seq] = mission.waypoint_of_seq[item.seq]
+    return out, dropped
 
 
 def mavsdk_items(items: Sequence[MissionItem]) -> list[MavsdkItem]:
@@ -146,7 +168,9 @@ class VehicleLink:
         except LinkError:
             raise
         except Exception as e:  # mavsdk's MissionRawError / ActionError carry the result
-            raise LinkError(f"{self.name}: {what} refused: {e}") from e
+            result = getattr(e, "result", None)
+            why = getattr(result, "name", None) or str(e)
+            raise LinkError(f"{self.name}: {what} refused: {why}") from e
 
     async def fly(
         self,
@@ -164,11 +188,17 @@ class VehicleLink:
             await self._call(
                 "fence upload", self._mission_raw.upload_geofence(mavsdk_items(fence)), timeout_s
             )
-        await self._call(
-            f"upload of {len(mission.items)} mission items",
-            self._mission_raw.upload_mission(mavsdk_items(mission.items)),
-            timeout_s,
-        )
+        dropped: list[int] = []
+        try:
+            await self._upload(mission, timeout_s)
+        except LinkError as e:
+            if "UNSUPPORTED" not in str(e):
+                raise
+            mission, dropped = route_only(mission)
+            if not dropped:
+                raise
+            log.warning("%s refused payload items %s; uploading the route only", self.name, dropped)
+            await self._upload(mission, timeout_s)
         self.assembler.set_mission(mission)
         replaced = self.assembler.in_mission_mode
         if replaced:
@@ -185,9 +215,17 @@ class VehicleLink:
             fence_items=len(fence or ()),
             seconds=time.monotonic() - t0,
             replaced=replaced,
+            dropped=dropped,
         )
         self.uploads.append(report)
         return report
+
+    async def _upload(self, mission: MissionMap, timeout_s: float) -> None:
+        await self._call(
+            f"upload of {len(mission.items)} mission items",
+            self._mission_raw.upload_mission(mavsdk_items(mission.items)),
+            timeout_s,
+        )
 
     async def start(self, timeout_s: float = 10.0) -> None:
         """Arm (unless armed) and start the uploaded mission; confirmed by the HEARTBEAT's mode.

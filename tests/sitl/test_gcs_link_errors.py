@@ -1,0 +1,78 @@
+"""What the gcs does with a vehicle that says no: a refused fence ends in a LinkError naming the
+vehicle and the reason, and a vehicle that refuses payload items (gimbal, ROI) still gets the
+route, with what was left out reported. Also: reaching a vehicle by udpout to its own port."""
+
+from __future__ import annotations
+
+import pytest
+from gcs_link_support import aircraft, flying, free_port, mission_command, run
+
+from gcs.link import Fleet, LinkError
+from gcs.mission_items import MissionItem
+from services.messages import cmasi
+
+SPEEDUP = 20.0
+
+
+@pytest.mark.timeout(30)
+def test_a_refused_fence_names_the_vehicle_and_payload_items_the_sim_lacks_are_left_out():
+    port = free_port()
+
+    async def body():
+        async with Fleet([f"udpin://127.0.0.1:{port}"], entity_ids=[3]) as fleet:
+            with flying([aircraft(3)], port, SPEEDUP):
+                (v,) = await fleet.wait_for([3], timeout_s=10)
+                two_vertex_polygon = [
+                    MissionItem(
+                        seq=i,
+                        command=5001,
+                        frame=0,
+                        param1=2,
+                        x=453000000 + 1000 * i,
+                        y=-1210000000,
+                        mission_type=1,
+                    )
+                    for i in range(2)
+                ]
+                with pytest.raises(
+                    LinkError, match=r"vehicle 3 \(sysid 3\): fence upload refused: \w+"
+                ):
+                    await fleet.fly(
+                        mission_command(3, [(0, 500)], [[]]), two_vertex_polygon, timeout_s=5
+                    )
+                assert v.mission is None  # nothing was adopted
+
+                cmd = mission_command(3, [(0, 500), (500, 500)], [[], [8]])
+                cmd.WaypointList[0].VehicleActionList.append(
+                    cmasi.GimbalAngleAction(Azimuth=0, Elevation=-45)
+                )
+                cmd.WaypointList[1].VehicleActionList.append(
+                    cmasi.GimbalStareAction(
+                        Starepoint=cmasi.Location3D(Latitude=45.3, Longitude=-121.0)
+                    )
+                )
+                report = await fleet.fly(cmd, timeout_s=5)
+                return v, report
+
+    v, report = run(body(), 25)
+    # DO_GIMBAL_MANAGER_PITCHYAW and DO_SET_ROI_LOCATION are refused by the sim (UNSUPPORTED)
+    assert report.dropped == [1000, 195]
+    assert report.items == 3  # DO_CHANGE_SPEED + 2 NAV_WAYPOINTs
+    assert [i.command for i in v.mission.items] == [178, 16, 16]
+    assert v.mission.waypoint_of_seq == {0: 1, 1: 1, 2: 2} and v.mission.tasks_at(2) == [8]
+
+
+@pytest.mark.timeout(30)
+def test_udpout_to_the_vehicles_own_port():
+    """The sim answers whoever talks to it, so a gcs can reach it with udpout to its port."""
+    unused = free_port()
+
+    async def body():
+        with flying([aircraft(9)], unused, SPEEDUP) as runner:
+            url = f"udpout://127.0.0.1:{runner.ports[9]}"
+            async with Fleet([url], entity_ids=[9]) as fleet:
+                (v,) = await fleet.wait_for([9], timeout_s=10)
+                report = await fleet.fly(mission_command(9, [(0, 500)], [[]]), timeout_s=5)
+                return v.sysid, report.items
+
+    assert run(body(), 25) == (9, 2)
