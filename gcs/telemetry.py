@@ -139,8 +139,9 @@ class TelemetryAssembler:
             if 0 <= remaining <= 100:
                 self._energy = float(remaining)
                 self._energy_history.append((self.last_time_ms, float(remaining)))
-                while self.last_time_ms - self._energy_history[0][0] > ENERGY_RATE_WINDOW_MS:
-                    self._energy_history.popleft()
+                h = self._energy_history  # keep one sample at or past the window's start
+                while len(h) > 2 and self.last_time_ms - h[1][0] >= ENERGY_RATE_WINDOW_MS:
+                    h.popleft()
         elif name == "MISSION_CURRENT":
             self._mission_current(fields)
         elif name == "MISSION_ITEM_REACHED":

@@ -1,0 +1,161 @@
+"""gcs.telemetry without a network: MAVLink fields → AirVehicleState units and frames, the mode
+decoding for ArduPlane and PX4 encodings, and MISSION_CURRENT through the seq map."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from gcs.mission_items import mission_items
+from gcs.telemetry import TelemetryAssembler, body_velocity, navigation_mode
+from gcs.vehicle_link import route_only
+from services.messages import cmasi
+
+NM = cmasi.NavigationMode
+
+
+@pytest.mark.parametrize(
+    ("autopilot", "base", "custom", "mode"),
+    [
+        (3, 157, 10, NM.Waypoint),  # ArduPlane AUTO
+        (3, 157, 12, NM.Loiter),  # LOITER
+        (3, 157, 11, NM.Loiter),  # RTL
+        (3, 157, 1, NM.Loiter),  # CIRCLE
+        (3, 157, 0, NM.FlightDirector),  # MANUAL
+        (0, 129, (4 << 16) | (4 << 24), NM.Waypoint),  # PX4 AUTO.MISSION
+        (12, 129, (4 << 16) | (3 << 24), NM.Loiter),  # PX4 AUTO.LOITER
+        (12, 129, 6 << 16, NM.FlightDirector),  # PX4 OFFBOARD
+        (0, 0, 0, NM.FlightDirector),
+    ],
+)
+def test_navigation_mode(autopilot, base, custom, mode):
+    assert navigation_mode(autopilot, base, custom) == mode
+
+
+def test_body_velocity_level_and_banked():
+    u, v, w = body_velocity(0.0, 20.0, 0.0, 0.0, 0.0, math.radians(90))
+    assert (u, v, w) == pytest.approx((20.0, 0.0, 0.0), abs=1e-9)
+    u, v, w = body_velocity(10.0, 0.0, 0.0, 0.0, 0.0, math.radians(90))  # wind from the left
+    assert (u, v, w) == pytest.approx((0.0, -10.0, 0.0), abs=1e-9)
+    u, v, w = body_velocity(0.0, 0.0, 5.0, math.radians(90), 0.0, 0.0)  # sinking, rolled 90°
+    assert (u, v, w) == pytest.approx((0.0, 5.0, 0.0), abs=1e-9)
+
+
+def command() -> cmasi.MissionCommand:
+    wps = [
+        cmasi.Waypoint(
+            Number=n,
+            NextWaypoint=n + 1 if n < 13 else n,
+            Latitude=45.0 + n * 1e-3,
+            Longitude=-121.0,
+            Altitude=100.0,
+            Speed=20.0,
+            AssociatedTasks=t,
+        )
+        for n, t in ((11, []), (12, [4]), (13, [4, 5]))
+    ]
+    wps[1].VehicleActionList.append(cmasi.GimbalAngleAction(Elevation=-30))
+    return cmasi.MissionCommand(CommandID=9, VehicleID=2, WaypointList=wps, FirstWaypoint=11)
+
+
+def fed(a: TelemetryAssembler, t_ms: int) -> cmasi.AirVehicleState:
+    gpi = dict(
+        time_boot_ms=t_ms,
+        lat=450123456,
+        lon=-1209876543,
+        alt=812345,
+        relative_alt=112345,
+        vx=0,
+        vy=2000,
+        vz=-150,
+        hdg=9000,
+    )
+    state = a.feed("GLOBAL_POSITION_INT", gpi)
+    assert state is not None
+    return state
+
+
+def test_fields_units_and_time():
+    a = TelemetryAssembler(2)
+    assert a.feed("HEARTBEAT", dict(autopilot=3, base_mode=157, custom_mode=10, type=1)) is None
+    a.feed(
+        "ATTITUDE",
+        dict(
+            roll=math.radians(10),
+            pitch=math.radians(-2),
+            yaw=math.radians(90),
+            rollspeed=0.1,
+            pitchspeed=0.0,
+            yawspeed=-0.2,
+        ),
+    )
+    a.feed("VFR_HUD", dict(airspeed=21.5, groundspeed=20.0, climb=1.5))
+    a.feed("SYS_STATUS", dict(battery_remaining=-1))  # unknown: ignored
+    a.feed("BATTERY_STATUS", dict(battery_remaining=90))
+    s = fed(a, 1000)
+    assert s.ID == 2 and s.Time == 1000
+    loc = s.Location
+    assert (loc.Latitude, loc.Longitude, loc.Altitude) == pytest.approx(
+        (45.0123456, -120.9876543, 812.345)
+    )
+    assert loc.AltitudeType == cmasi.AltitudeType.MSL
+    assert s.Heading == 90.0 and s.Course == pytest.approx(90.0)
+    assert s.Groundspeed == pytest.approx(20.0) and s.Airspeed == 21.5
+    assert s.VerticalSpeed == pytest.approx(1.5)
+    assert (s.Roll, s.Pitch) == pytest.approx((10.0, -2.0))
+    assert (s.p, s.r) == pytest.approx((math.degrees(0.1), math.degrees(-0.2)))
+    pitch = math.radians(-2)  # u = cos(pitch) ve - sin(pitch) vd, heading east, vd = -1.5
+    assert s.u == pytest.approx(20.0 * math.cos(pitch) - math.sin(pitch) * -1.5)
+
+    assert s.Mode == NM.Waypoint and s.EnergyAvailable == 90.0 and s.ActualEnergyRate == 0.0
+    fed(a, 61_000)
+    a.feed("BATTERY_STATUS", dict(battery_remaining=84))
+    # 90 % seen before the first position sample (t 0), 84 % at t 61 s
+    assert fed(a, 61_250).ActualEnergyRate == pytest.approx(6 / 61.0)
+
+
+def test_mission_current_through_the_seq_map():
+    m = mission_items(command())
+    # seq: 0 DO_CHANGE_SPEED(11) 1 WP11 2 WP12 3 GIMBAL(12) 4 WP13
+    assert [i.command for i in m.items] == [178, 16, 16, 1000, 16]
+    a = TelemetryAssembler(2)
+    a.feed("MISSION_CURRENT", dict(seq=0, total=0, mission_state=1))  # before any upload
+    assert (fed(a, 0).CurrentWaypoint, fed(a, 0).CurrentCommand) == (0, 0)
+    a.set_mission(m)
+    a.feed("MISSION_CURRENT", dict(seq=0, total=5, mission_state=3))
+    assert (fed(a, 1).CurrentWaypoint, fed(a, 1).AssociatedTasks, fed(a, 1).CurrentCommand) == (
+        11,
+        [],
+        9,
+    )
+    a.feed("MISSION_CURRENT", dict(seq=2, total=5, mission_state=3))
+    assert (fed(a, 2).CurrentWaypoint, fed(a, 2).AssociatedTasks) == (12, [4])
+    a.feed("MISSION_ITEM_REACHED", dict(seq=1))
+    a.feed("MISSION_CURRENT", dict(seq=4, total=5, mission_state=3))
+    assert (fed(a, 3).CurrentWaypoint, fed(a, 3).AssociatedTasks) == (13, [4, 5])
+    a.feed("MISSION_CURRENT", dict(seq=5, total=5, mission_state=5))
+    assert (fed(a, 4).CurrentWaypoint, fed(a, 4).AssociatedTasks) == (13, [])
+    assert a.progress.finished and a.progress.current == 5
+    assert a.progress.waypoints_reached == [11]
+    # a report about some other list (item count differs) holds the last answer
+    a.feed("MISSION_CURRENT", dict(seq=1, total=2, mission_state=3))
+    assert fed(a, 5).CurrentWaypoint == 13
+    # a vehicle that has no mission (e.g. restarted) shows none
+    a.feed("MISSION_CURRENT", dict(seq=0, total=0, mission_state=1))
+    assert (fed(a, 6).CurrentWaypoint, fed(a, 6).AssociatedTasks) == (0, [])
+
+
+def test_route_only_renumbers_and_keeps_the_map():
+    m = mission_items(command())
+    r, dropped = route_only(m)
+    assert dropped == [1000]
+    assert [(i.seq, i.command, i.current) for i in r.items] == [
+        (0, 178, 1),
+        (1, 16, 0),
+        (2, 16, 0),
+        (3, 16, 0),
+    ]
+    assert r.waypoint_of_seq == {0: 11, 1: 11, 2: 12, 3: 13}
+    assert r.tasks_at(3) == [4, 5] and r.command_id == 9
+    assert len(m.items) == 5  # the original is untouched
