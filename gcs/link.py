@@ -5,6 +5,26 @@ more than ``lost_after_s`` as lost and picks it up again when it returns.
 
 Everything runs on the caller's asyncio loop: mavsdk's callback thread only queues into it (the
 mavsdk.asyncio wrappers do that), so ``on_state`` and ``on_event`` are called on the loop.
+
+Public API:
+    Fleet(urls=("udpin://127.0.0.1:14550",), *, entity_ids=(), on_state=None, on_event=None,
+          lost_after_s=3.0)                      ValueError on a malformed URL / sysid clash
+        await start() / close(), or ``async with``   LinkError if a URL cannot be opened
+        await wait_for(entity_ids=None, timeout_s=10) -> list[VehicleLink]
+                                                 LinkError naming the vehicles that never answered
+        await fly(MissionCommand, fence: list[MissionItem] | None, timeout_s=10) -> UploadReport
+                                                 upload (fence, then mission), arm + start, or
+                                                 switch a vehicle in flight to the new list
+        vehicle(entity_id) -> VehicleLink, vehicles {entity ID: VehicleLink}, sysid_of(id),
+        events [LinkEvent], found_after {entity ID: wall s}
+    VehicleLink: .entity_id .sysid .lost .last_state .mission (MissionMap) .progress
+        (MissionProgress: current, total, reached seqs, waypoints_reached Numbers, finished)
+        .uploads [UploadReport]; await fly(MissionMap, fence), start(), command_long(cmd, *params)
+    UploadReport(entity_id, sysid, command_id, items, fence_items, seconds, replaced, dropped)
+    LinkEvent(kind "found"|"lost"|"recovered", entity_id, sysid, silent_s)
+    link_status(LinkEvent) -> cmasi.ServiceStatus (Warning when lost, else Information)
+    check_url(url) -> url, LinkError
+Telemetry: gcs.telemetry (one AirVehicleState per GLOBAL_POSITION_INT, Time = its time_boot_ms).
 """
 
 from __future__ import annotations

@@ -167,3 +167,17 @@ def test_two_entity_ids_sharing_a_sysid_are_refused():
     assert vehicles.sysid_for(251) == 1
     with pytest.raises(ValueError, match="1 and 251 both map to MAVLink sysid 1"):
         Fleet(entity_ids=[1, 251])
+
+
+@pytest.mark.timeout(20)
+def test_a_port_already_taken_is_a_link_error_naming_the_url():
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as taken:
+        taken.bind(("127.0.0.1", 0))
+        url = f"udpin://127.0.0.1:{taken.getsockname()[1]}"
+
+        async def body():
+            async with Fleet([url]):
+                pass
+
+        with pytest.raises(LinkError, match=f"MAVLink URL {url}: .*BIND_ERROR"):
+            run(body(), 10)
