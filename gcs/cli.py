@@ -96,11 +96,34 @@ def cmd_sim(args: argparse.Namespace) -> int:
     return serve(specs, args.port, args.speedup, args.duration, prog="gcs sim")
 
 
-def _not_built(name: str, issue: int):
+def _fly_cmd(name: str):
     def run(args: argparse.Namespace) -> int:
-        raise CliError(f"not built yet (tracked in issue #{issue})")
+        from gcs import fly_command
+
+        if getattr(args, "speedup", 1.0) <= 0:
+            raise CliError(f"--speedup {args.speedup} must be > 0")
+        if args.timeout <= 0:
+            raise CliError(f"--timeout {args.timeout} must be > 0")
+        return getattr(fly_command, name)(args)
 
     return run
+
+
+def _flight_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--json", action="store_true", help="print the flight JSON on stdout")
+    p.add_argument("--log", metavar="FILE", help="write the bus log (one JSON line per message)")
+    p.add_argument("--rrd", metavar="FILE", help="save a Rerun recording of the flight")
+    p.add_argument(
+        "--serve",
+        action="store_true",
+        help="serve the recording to a Rerun viewer (gRPC on 127.0.0.1:9876)",
+    )
+    p.add_argument(
+        "--timeout",
+        type=float,
+        default=900.0,
+        help="give up after this many wall seconds (default 900)",
+    )
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -116,11 +139,22 @@ def make_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=cmd_plan)
 
     d = sub.add_parser("demo", help="fly the bundled demo scenario with simulated aircraft")
-    d.set_defaults(func=_not_built("demo", 6))
+    d.add_argument(
+        "--rrd",
+        metavar="FILE",
+        help="save the Rerun recording here (default: "
+        "live viewer when one can open, else demo.rrd)",
+    )
+    d.add_argument("--timeout", type=float, default=600.0, help="wall seconds (default 600)")
+    d.set_defaults(func=_fly_cmd("run_demo"))
 
     f = sub.add_parser("fly", help="plan and fly a scenario with simulated aircraft")
     f.add_argument("scenario")
-    f.set_defaults(func=_not_built("fly", 6))
+    _flight_options(f)
+    f.add_argument(
+        "--speedup", type=float, default=10.0, help="sim seconds per wall second (default 10)"
+    )
+    f.set_defaults(func=_fly_cmd("run_fly"))
 
     s = sub.add_parser("sim", help="run only the simulated aircraft, for an external GCS")
     s.add_argument("scenario", nargs="?", help="scenario whose air vehicles to simulate")
@@ -153,8 +187,14 @@ def make_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=cmd_sim)
 
     c = sub.add_parser("connect", help="fly a scenario with external MAVLink vehicles")
-    c.add_argument("targets", nargs="+", metavar="URL… SCENARIO")
-    c.set_defaults(func=_not_built("connect", 6))
+    c.add_argument(
+        "targets",
+        nargs="+",
+        metavar="URL… SCENARIO",
+        help="MAVLink URLs (udpin://HOST:PORT, udpout://…, tcpout://…) then the scenario",
+    )
+    _flight_options(c)
+    c.set_defaults(func=_fly_cmd("run_connect"))
     return ap
 
 
@@ -162,7 +202,7 @@ def main(argv: list[str] | None = None) -> int:
     args = make_parser().parse_args(argv)
     try:
         return args.func(args)
-    except (CliError, ScenarioError, LmcpError, ConfigError, ValueError) as exc:
+    except (CliError, ScenarioError, LmcpError, ConfigError, ValueError, RuntimeError) as exc:
         print(f"gcs {args.command}: {exc}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:

@@ -102,6 +102,12 @@ class WallClock(Clock):
         """The scenario time the wall clock says it is now."""
         return self._start + int((time.monotonic() - self._origin) * 1000.0 * self.speedup)
 
+    def resync(self) -> None:
+        """Let scenario time run on from where it stands now (after a wait that should not
+        count, such as connecting to the vehicles)."""
+        self._origin = time.monotonic()
+        self._start = self._now
+
     def seconds_until(self, t_ms: int) -> float:
         """Wall seconds until scenario time ``t_ms``."""
         return max(0.0, (t_ms - self.wall_ms()) / 1000.0 / self.speedup)

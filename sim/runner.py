@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import select
 import signal
 import subprocess
@@ -252,12 +253,17 @@ class SimProcess:
         if duration is not None:
             cmd += ["--duration", repr(float(duration))]
         root = str(Path(__file__).resolve().parent.parent)
-        self.popen = subprocess.Popen(
-            cmd, cwd=root, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
-        )
+        # unbuffered bytes: select() must see every READY line, none may hide in a buffer
+        # stderr goes to a file: a pipe nobody drains would stall a long-running child
+        self._err_path = Path(self._dir.name) / "stderr.txt"
+        with open(self._err_path, "wb") as err_file:
+            self.popen = subprocess.Popen(
+                cmd, cwd=root, stdout=subprocess.PIPE, stderr=err_file, bufsize=0
+            )
         self.pid = self.popen.pid
         self.ports: dict[int, int] = {}
         deadline = time.monotonic() + ready_timeout
+        pending = b""
         while len(self.ports) < len(aircraft):
             if time.monotonic() > deadline or self.popen.poll() is not None:
                 err = self._stderr()
@@ -265,15 +271,21 @@ class SimProcess:
                 raise RuntimeError(f"sim process did not start: {err or 'timeout'}")
             ready, _, _ = select.select([self.popen.stdout], [], [], 0.2)
             if ready:
-                line = self.popen.stdout.readline()
-                if line.startswith(READY_PREFIX):
-                    fields = dict(kv.split("=", 1) for kv in line.split()[2:])
-                    self.ports[int(fields["sysid"])] = int(fields["port"])
+                pending += os.read(self.popen.stdout.fileno(), 65536)
+                *lines, pending = pending.split(b"\n")
+                for raw in lines:
+                    line = raw.decode(errors="replace")
+                    if line.startswith(READY_PREFIX):
+                        fields = dict(kv.split("=", 1) for kv in line.split()[2:])
+                        self.ports[int(fields["sysid"])] = int(fields["port"])
 
     def _stderr(self) -> str:
         if self.popen.poll() is None:
             return ""
-        return (self.popen.stderr.read() or "").strip()
+        try:
+            return self._err_path.read_text(errors="replace").strip()
+        except OSError:
+            return ""
 
     def stop(self, timeout: float = 5.0) -> int | None:
         """Terminate the child (SIGTERM, then SIGKILL after timeout); returns its exit code."""

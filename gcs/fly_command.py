@@ -1,0 +1,196 @@
+"""`gcs fly`, `gcs connect` and `gcs demo`: plan, upload, fly and report (▶ flight JSON)."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+import socket
+import sys
+from pathlib import Path
+
+from gcs.scenario_vehicles import sim_specs
+from gcs.station import Station, min_clearance_m
+from services.messages import cmasi
+from services.scenario import Scenario, load_scenario
+
+DEMO = Path(__file__).resolve().parent / "demo" / "cfg_Demo.xml"
+DEMO_SPEEDUP = 8.0
+
+
+def free_udp_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def flight_json(station: Station) -> dict:
+    """The ▶ flight JSON: the plan JSON plus Vehicles and TasksCompleted."""
+    out = station.record.plan_json(station.run)
+    out["Vehicles"] = [
+        {
+            "ID": vid,
+            "ItemsUploaded": rec.items_uploaded,
+            "WaypointsReached": _waypoints_reached(station, vid),
+            "Track": [[t, lat, lon, alt] for t, lat, lon, alt in rec.track],
+        }
+        for vid, rec in sorted(station.vehicles.items())
+    ]
+    out["TasksCompleted"] = sorted(station.progress.completed)
+    return out
+
+
+def _waypoints_reached(station: Station, vid: int) -> int:
+    fleet = station.fleet
+    if fleet is None or vid not in fleet.vehicles:
+        return 0
+    return len(fleet.vehicles[vid].progress.waypoints_reached)
+
+
+def _distance_m(track, frame) -> float:
+    pts = [frame.to_ne(lat, lon) for _, lat, lon, _ in track]
+    return sum(math.dist(a, b) for a, b in zip(pts, pts[1:], strict=False))
+
+
+def summary_table(station: Station) -> str:
+    """One row per vehicle: items uploaded, waypoints reached, tasks completed, distance flown,
+    least distance to any keep-out zone."""
+    frame = station.scenario.context.frame
+    keep_out = list(station.world.keep_out.values())
+    rows = [
+        f"{'vehicle':>7} {'items':>6} {'waypoints':>9} {'tasks done':>10} "
+        f"{'flown km':>8} {'min keep-out m':>14}"
+    ]
+    for vid, rec in sorted(station.vehicles.items()):
+        done = [
+            t
+            for t, v in station.progress.assigned.items()
+            if v == vid and t in station.progress.completed
+        ]
+        mine = [t for t, v in station.progress.assigned.items() if v == vid]
+        clear = min_clearance_m(rec.track, keep_out, frame) if keep_out and rec.track else math.inf
+        rows.append(
+            f"{vid:>7} {rec.items_uploaded:>6} {_waypoints_reached(station, vid):>9} "
+            f"{len(done):>4}/{len(mine):<5} {_distance_m(rec.track, frame) / 1000:>8.2f} "
+            f"{clear:>14.1f}"
+        )
+    latencies = [x for rec in station.vehicles.values() for x in rec.latency_ms]
+    if latencies:
+        rows.append(
+            f"telemetry → EntityState latency: mean {sum(latencies) / len(latencies):.0f} ms, "
+            f"max {max(latencies)} ms (scenario time)"
+        )
+    return "\n".join(rows)
+
+
+def _open_viz(rrd: str | None, spawn: bool, serve: bool):
+    if not (rrd or spawn or serve):
+        return None
+    from gcs.viz import Viz
+
+    return Viz(rrd=rrd, spawn=spawn, serve=serve)
+
+
+def fly_scenario(
+    scenario: Scenario,
+    *,
+    speedup: float,
+    timeout_s: float,
+    log_path: str | None = None,
+    rrd: str | None = None,
+    spawn: bool = False,
+    serve: bool = False,
+    urls: list[str] | None = None,
+    quiet: bool = False,
+) -> tuple[Station, bool]:
+    """Fly a scenario: with simulated aircraft (``urls`` None) or against external vehicles."""
+    from sim.runner import SimProcess
+
+    log = open(log_path, "w", encoding="utf-8") if log_path else None  # noqa: SIM115
+    viz = _open_viz(rrd, spawn, serve)
+    say = (lambda _text: None) if quiet else None
+    try:
+        station = Station(scenario, speedup=speedup, log=log, viz=viz, say=say)
+        if urls is not None:
+            ok = asyncio.run(station.fly(urls, timeout_s))
+        else:
+            port = free_udp_port()
+            specs = sim_specs(scenario)
+            with SimProcess(specs, gcs_port=port, speedup=speedup):
+                ok = asyncio.run(station.fly([f"udpin://127.0.0.1:{port}"], timeout_s))
+    finally:
+        if log is not None:
+            log.close()
+        if viz is not None:
+            viz.close()
+    return station, ok
+
+
+def report(station: Station, ok: bool, as_json: bool) -> int:
+    if as_json:
+        json.dump(flight_json(station), sys.stdout)
+        sys.stdout.write("\n")
+    else:
+        print(summary_table(station))
+        done, total = len(station.progress.completed), len(station.progress.assigned)
+        print(f"tasks completed: {done}/{total}" + ("" if ok else " (not all: see above)"))
+    return 0 if ok else 1
+
+
+def run_fly(args) -> int:
+    scenario = load_scenario(args.scenario)
+    station, ok = fly_scenario(
+        scenario,
+        speedup=args.speedup,
+        timeout_s=args.timeout,
+        log_path=args.log,
+        rrd=args.rrd,
+        serve=args.serve,
+        quiet=args.json,
+    )
+    return report(station, ok, args.json)
+
+
+def run_connect(args) -> int:
+    *urls, scenario_path = args.targets
+    if not urls:
+        raise ValueError("gcs connect needs at least one MAVLink URL before the SCENARIO")
+    scenario = load_scenario(scenario_path)
+    station, ok = fly_scenario(
+        scenario,
+        speedup=1.0,
+        timeout_s=args.timeout,
+        log_path=args.log,
+        rrd=args.rrd,
+        serve=args.serve,
+        urls=urls,
+        quiet=args.json,
+    )
+    return report(station, ok, args.json)
+
+
+def run_demo(args) -> int:
+    scenario = load_scenario(DEMO)
+    spawn = _viewer_can_open() and not args.rrd
+    rrd = args.rrd or (None if spawn else "demo.rrd")
+    print(
+        f"gcs demo: {len(scenario.objects(cmasi.AirVehicleConfiguration))} simulated aircraft, "
+        f"{DEMO_SPEEDUP:g}x real time; "
+        + ("live in the Rerun viewer" if spawn else f"recording to {rrd}"),
+        file=sys.stderr,
+    )
+    station, ok = fly_scenario(
+        scenario, speedup=DEMO_SPEEDUP, timeout_s=args.timeout, rrd=rrd, spawn=spawn
+    )
+    code = report(station, ok, False)
+    if rrd:
+        print(f"recording saved to {rrd} (open it with: rerun {rrd})")
+    return code
+
+
+def _viewer_can_open() -> bool:
+    import os
+    import shutil
+
+    has_display = bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return has_display and shutil.which("rerun") is not None
