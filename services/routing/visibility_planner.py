@@ -50,7 +50,9 @@ class RoutePlannerVisibilityService(Service):
         super().configure(element, **attrs)
         self.turn_offset = float(self.param("TurnRadiusOffset_m", 0.0, float))
         self.separation = float(self.param("MinimumWaypointSeparation_m", 50.0, float))
-        self.clearance = float(self.param("Clearance_m", 1.0, float))
+        # planned legs keep this far from zone edges, so the flown track (a few metres off the
+        # straight legs, more in turns) stays out of keep-outs with a margin
+        self.clearance = float(self.param("Clearance_m", 20.0, float))
 
     def start(self) -> None:
         if not hasattr(self, "separation"):

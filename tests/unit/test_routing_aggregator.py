@@ -175,7 +175,7 @@ def _options(rid: int, task: int, *points: tuple[float, float]) -> uxtask.TaskPl
 
 def test_aggregator_routes_every_vehicle_and_answers_once():
     planner = RoutePlannerVisibilityService(ScenarioContext(frame=FRAME))
-    planner.configure()
+    planner.configure(Clearance_m="1")  # the hand-checked length below
     bus, probe = _small_world(planner)
     probe.publish(
         route.RouteRequest(

@@ -78,7 +78,7 @@ def world():
     200 m square keep-out centred on the origin."""
     bus = Bus(Clock())
     planner = RoutePlannerVisibilityService(ScenarioContext(frame=FRAME))
-    planner.configure(MinimumWaypointSeparation_m="50")
+    planner.configure(MinimumWaypointSeparation_m="50", Clearance_m="1")  # hand-checked lengths
     bus.add(planner)
     probe = bus.add(Probe())
     for msg in (
