@@ -26,6 +26,12 @@ from services.runner import build
 from services.scenario import Scenario
 
 WPM = "WaypointPlanManagerService"
+
+
+def _quiet_mavsdk(level: int, message: str, file: str, line: int) -> bool:
+    """mavsdk's own log: True swallows a line; its debug, info and warnings are not ours to
+    show (the station reports what matters as events)."""
+    return level < 3
 TRACK_EVERY = 10  # telemetry samples between track redraws in Rerun
 
 
@@ -47,7 +53,8 @@ class VehicleRecord:
 class Progress:
     """Task progress as the bus reports it."""
 
-    assigned: dict[int, int] = field(default_factory=dict)  # task → vehicle
+    assigned: dict[int, int] = field(default_factory=dict)  # task → vehicle (latest plan)
+    plans: list[dict[int, int]] = field(default_factory=list)  # each summary's task → vehicle
     active: dict[int, int] = field(default_factory=dict)  # task → sim ms first active
     completed: dict[int, int] = field(default_factory=dict)  # task → sim ms completed
 
@@ -99,8 +106,7 @@ class Station:
         elif isinstance(msg, cmasi.MissionCommand) and env.sender.startswith(WPM):
             self._queue(msg)
         elif isinstance(msg, uxtask.TaskAssignmentSummary):
-            for a in msg.TaskList:
-                self.progress.assigned[a.TaskID] = a.AssignedVehicle
+            self._assigned(msg)
         elif isinstance(msg, uxtask.UniqueAutomationRequest):
             self._event(f"request {msg.RequestID} validated and sent for planning")
         elif isinstance(msg, uxtask.TaskActive):
@@ -114,6 +120,17 @@ class Station:
         ):
             for kv in msg.Info:
                 self.errors.append(f"{kv.Key}: {kv.Value}".strip())
+
+    def _assigned(self, summary: uxtask.TaskAssignmentSummary) -> None:
+        """A new plan supersedes the earlier plans of the vehicles it gives tasks to: their
+        unfinished tasks there are no longer expected to complete."""
+        plan = {a.TaskID: a.AssignedVehicle for a in summary.TaskList}
+        self.progress.plans.append(plan)
+        vehicles = set(plan.values())
+        for task, vid in list(self.progress.assigned.items()):
+            if vid in vehicles and task not in self.progress.completed:
+                del self.progress.assigned[task]
+        self.progress.assigned.update(plan)
 
     def _plan_ready(self, response: cmasi.AutomationResponse) -> None:
         request = self._request_of(response)
@@ -174,6 +191,10 @@ class Station:
 
     # -- the MAVLink side -------------------------------------------------------------------
     def _state(self, state: cmasi.AirVehicleState) -> None:
+        if state.Time > self.clock.now_ms():
+            # scenario time is the vehicles' time: never behind the newest sample
+            self.clock.set_now(state.Time)
+            self.clock.resync()
         now = self.clock.now_ms()
         rec = self.vehicles.setdefault(state.ID, VehicleRecord(state.ID))
         loc = state.Location
@@ -222,6 +243,9 @@ class Station:
     async def fly(self, urls: list[str], timeout_s: float, connect_timeout_s: float = 20.0) -> bool:
         """Connect, wait for every scenario vehicle, then run until done or ``timeout_s`` wall
         seconds; True if every assigned task completed."""
+        from mavsdk import log_subscribe
+
+        log_subscribe(_quiet_mavsdk)
         self.fleet = Fleet(
             urls, entity_ids=list(self.vehicles), on_state=self._state, on_event=self._link
         )
