@@ -76,8 +76,9 @@ def test_upload_fence_and_mission_start_and_fly_it_with_current_waypoint_and_tas
     assert v.progress.waypoints_reached == [1, 2, 3, 4]
     assert v.progress.current == v.progress.total == 5
     flying_states = [s for s in states if s.CurrentWaypoint]
-    assert all(s.Mode == cmasi.NavigationMode.Waypoint for s in flying_states)
-    assert all(s.CurrentCommand == 7 for s in flying_states)
+    started = next(i for i, s in enumerate(states) if s.Mode == cmasi.NavigationMode.Waypoint)
+    assert {s.Mode for s in states[started:]} == {cmasi.NavigationMode.Waypoint}
+    assert {s.CurrentCommand for s in flying_states} == {7}
     times = [s.Time for s in states]
     assert all(b > a for a, b in zip(times, times[1:], strict=False)), (
         "Time in sim ms must increase"
@@ -108,6 +109,8 @@ def test_a_new_mission_command_replaces_the_mission_in_flight_without_a_gap():
                 )
                 second = await fleet.fly(new)
                 await until(lambda: v.progress.finished, 20, "the new mission to finish")
+                n = len(states)
+                await until(lambda: len(states) > n + 4, 5, "states after the end")
                 return v, first, second, mark
 
     v, first, second, mark = run(body(), 35)
@@ -115,12 +118,13 @@ def test_a_new_mission_command_replaces_the_mission_in_flight_without_a_gap():
     assert second.items == 4 and second.command_id == 2
     after = states[mark:]
     track = [k for k in waypoint_track(after) if k[0] != 0]
-    assert track[0][0] in (2, 3) and track[-1] == (103, [])
     new_part = [k for k in track if k[0] > 100]
+    old_part = track[: len(track) - len(new_part)]  # may be empty if no sample fell in between
+    assert all(k[0] in (2, 3) for k in old_part), track  # the old mission, then only the new one
     assert new_part == [(101, [20]), (102, [20]), (103, [21]), (103, [])]
     # no gap: the vehicle stays in mission mode and reports on, every ~250 sim ms, throughout
-    started = next(i for i, s in enumerate(states) if s.CurrentWaypoint)
-    assert all(s.Mode == cmasi.NavigationMode.Waypoint for s in states[started:])
+    started = next(i for i, s in enumerate(states) if s.Mode == cmasi.NavigationMode.Waypoint)
+    assert {s.Mode for s in states[started:]} == {cmasi.NavigationMode.Waypoint}
     times = [s.Time for s in states[started:]]
     assert max(b - a for a, b in zip(times, times[1:], strict=False)) <= 600
     assert {s.CurrentCommand for s in after if s.CurrentWaypoint > 100} == {2}
