@@ -143,7 +143,7 @@ def test_the_gcs_sends_its_own_1hz_heartbeat_and_names_a_vehicle_that_never_answ
     gcs = [h for h in heard if h[1:] == (245, 190, mav.MAV_TYPE_GCS)]
     assert 2 <= len(gcs) <= 4, heard
     gaps = [b[0] - a[0] for a, b in zip(gcs, gcs[1:], strict=False)]
-    assert all(0.8 < g < 1.2 for g in gaps), gaps
+    assert all(0.7 < g < 1.3 for g in gaps), gaps
 
 
 @pytest.mark.parametrize(

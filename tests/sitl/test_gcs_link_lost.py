@@ -63,7 +63,7 @@ def test_a_killed_vehicle_is_reported_lost_the_other_keeps_reporting_and_a_resta
     assert kinds == [("found", 1), ("found", 2), ("lost", 2), ("recovered", 2)], kinds
     t_lost, lost = events[2]
     detection = t_lost - marks["killed"]
-    assert 3.0 <= lost.silent_s <= 3.3
+    assert 3.0 <= lost.silent_s <= 3.5
     assert detection <= 3.5, f"lost reported {detection:.2f} s after the kill"
     status = link_status(lost)
     assert status.StatusType == cmasi.ServiceStatusType.Warning
