@@ -147,3 +147,10 @@ def test_gcs_error_ack_cancels_the_upload():
     r.count(3)
     r.feed(GCS.mission_ack_encode(1, 1, mavlink.MAV_MISSION_OPERATION_CANCELLED, 0))
     assert r.server.upload is None and r.commits == []
+
+
+def test_payload_items_are_accepted_in_missions_only():
+    for cmd in (it.DO_GIMBAL_MANAGER_PITCHYAW, it.DO_SET_ROI_LOCATION, it.DO_MOUNT_CONTROL):
+        item = it.Item(0, it.FRAME_MISSION, cmd, 0, 1, -60.0, 0, 0, 0, 0, 0, 0.0, it.MISSION)
+        assert it.validate(item, it.MISSION) is None
+        assert it.validate(item, it.FENCE) == "MAV_MISSION_UNSUPPORTED"
