@@ -26,13 +26,14 @@ from services.runner import build
 from services.scenario import Scenario
 
 WPM = "WaypointPlanManagerService"
+TELEMETRY_WALL_HZ = 40.0  # samples per wall second per vehicle the station asks for at most
+DEFAULT_INTERVAL_S = 0.25  # the sim's own GLOBAL_POSITION_INT interval
 
 
 def _quiet_mavsdk(level: int, message: str, file: str, line: int) -> bool:
     """mavsdk's own log: True swallows a line; its debug, info and warnings are not ours to
     show (the station reports what matters as events)."""
     return level < 3
-TRACK_EVERY = 10  # telemetry samples between track redraws in Rerun
 
 
 @dataclass
@@ -210,8 +211,7 @@ class Station:
             v.scalar(state.ID, "airspeed_mps", state.Airspeed)
             v.scalar(state.ID, "roll_deg", state.Roll)
             v.scalar(state.ID, "energy_pct", state.EnergyAvailable)
-            if len(rec.track) % TRACK_EVERY == 0:
-                v.track(state.ID, [(p[1], p[2]) for p in rec.track])
+            v.track_point(state.ID, loc.Latitude, loc.Longitude)
 
     def _link(self, event: LinkEvent) -> None:
         self.link_events.append(event)
@@ -240,6 +240,20 @@ class Station:
             return bool(answered) and all(not r.MissionCommandList for _, r in answered)
         return set(self.progress.assigned) <= set(self.progress.completed)
 
+    async def _pace_telemetry(self) -> None:
+        """At a high speed-up ask for position, attitude and HUD every ``speedup / 40`` sim
+        seconds, so each vehicle sends about 40 samples per wall second, which the station
+        keeps up with; new current waypoints still arrive at once (MISSION_CURRENT)."""
+        interval_s = self.clock.speedup / TELEMETRY_WALL_HZ
+        if interval_s <= DEFAULT_INTERVAL_S:
+            return
+        for link in self.fleet.vehicles.values():
+            for msg_id in (33, 30, 74):  # GLOBAL_POSITION_INT, ATTITUDE, VFR_HUD
+                try:
+                    await link.command_long(511, msg_id, interval_s * 1e6, timeout_s=5.0)
+                except LinkError as exc:
+                    self.errors.append(f"telemetry rate for {link.name}: {exc}")
+
     async def fly(self, urls: list[str], timeout_s: float, connect_timeout_s: float = 20.0) -> bool:
         """Connect, wait for every scenario vehicle, then run until done or ``timeout_s`` wall
         seconds; True if every assigned task completed."""
@@ -252,6 +266,7 @@ class Station:
         await self.fleet.start()
         try:
             await self.fleet.wait_for(list(self.vehicles), connect_timeout_s)
+            await self._pace_telemetry()
             self.clock.resync()  # scenario time starts now, as the sims' clocks just did
             deadline = time.monotonic() + timeout_s
             while not self.finished():
@@ -267,9 +282,6 @@ class Station:
             for task in self._uploading.values():
                 task.cancel()
             await asyncio.gather(*self._uploading.values(), return_exceptions=True)
-            if self.viz is not None:
-                for vid, rec in self.vehicles.items():
-                    self.viz.track(vid, [(p[1], p[2]) for p in rec.track])
             await self.fleet.close()
 
 

@@ -101,6 +101,7 @@ class TelemetryAssembler:
         self._mission_state = 0
         self._mission_ok = False
         self._shown: tuple[int, list[int]] = (0, [])
+        self._position: dict = {}
         self.last_time_ms = 0
 
     def set_mission(self, mission: MissionMap) -> None:
@@ -123,6 +124,7 @@ class TelemetryAssembler:
     ) -> cmasi.AirVehicleState | None:
         """Take one decoded message; return the AirVehicleState it closes, if it closes one."""
         if name == "GLOBAL_POSITION_INT":
+            self._position = fields
             return self._state(fields)
         if name == "ATTITUDE":
             self._attitude = fields
@@ -143,7 +145,12 @@ class TelemetryAssembler:
                 while len(h) > 2 and self.last_time_ms - h[1][0] >= ENERGY_RATE_WINDOW_MS:
                     h.popleft()
         elif name == "MISSION_CURRENT":
+            before = self._shown
             self._mission_current(fields)
+            if self._position and self._waypoint() != before:
+                # a new current waypoint is news at once: the tasks must not wait for the next
+                # position sample (which may be seconds of sim time away at a high speed-up)
+                return self._state(self._position)
         elif name == "MISSION_ITEM_REACHED":
             self._item_reached(int(fields.get("seq", 0)))
         return None

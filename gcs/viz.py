@@ -14,6 +14,7 @@ from services.geometry.frame import LocalFrame
 from services.geometry.zones import ZoneError, boundary_polygon
 from services.messages import cmasi
 
+TRACK_PIECE = 200  # track points per logged piece
 KEEP_IN = [40, 200, 60]
 KEEP_OUT = [220, 40, 40]
 TASK = [250, 190, 30]
@@ -54,6 +55,8 @@ class Viz:
             )
         )
         self.colors: dict[int, list[int]] = {}
+        self._track: dict[int, list[list[float]]] = {}
+        self._pieces: dict[int, int] = {}
 
     def color(self, vehicle_id: int) -> list[int]:
         if vehicle_id not in self.colors:
@@ -134,21 +137,33 @@ class Viz:
             ),
         )
 
-    def track(self, vehicle_id: int, points: list[tuple[float, float]]) -> None:
-        if len(points) >= 2:
+    def track_point(self, vehicle_id: int, lat: float, lon: float) -> None:
+        """Extend a vehicle's flown track. The track is logged in pieces of ``TRACK_PIECE``
+        points, each its own entity, so a long flight costs linear, not quadratic, logging."""
+        pending = self._track.setdefault(vehicle_id, [])
+        pending.append([lat, lon])
+        if len(pending) >= TRACK_PIECE:
+            self._flush_track(vehicle_id)
+
+    def _flush_track(self, vehicle_id: int) -> None:
+        pending = self._track.get(vehicle_id, [])
+        if len(pending) >= 2:
+            k = self._pieces.get(vehicle_id, 0)
+            self._pieces[vehicle_id] = k + 1
             self.rec.log(
-                f"world/vehicles/{vehicle_id}/track",
+                f"world/vehicles/{vehicle_id}/track/{k}",
                 rr.GeoLineStrings(
-                    lat_lon=[[list(p) for p in points]],
-                    radii=rr.Radius.ui_points(1.0),
-                    colors=self.color(vehicle_id),
+                    lat_lon=[pending], radii=rr.Radius.ui_points(1.0), colors=self.color(vehicle_id)
                 ),
             )
+            self._track[vehicle_id] = [pending[-1]]
 
     def scalar(self, vehicle_id: int, name: str, value: float) -> None:
         self.rec.log(f"telemetry/{name}/{vehicle_id}", rr.Scalars(value))
 
     def close(self) -> None:
+        for vehicle_id in list(self._track):
+            self._flush_track(vehicle_id)
         self.rec.flush()
         self.rec.disconnect()
 

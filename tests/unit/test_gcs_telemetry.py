@@ -159,3 +159,17 @@ def test_route_only_renumbers_and_keeps_the_map():
     assert r.waypoint_of_seq == {0: 11, 1: 11, 2: 12, 3: 13}
     assert r.tasks_at(3) == [4, 5] and r.command_id == 9
     assert len(m.items) == 5  # the original is untouched
+
+
+def test_a_new_current_waypoint_gives_a_state_at_once():
+    a = TelemetryAssembler(7)
+    a.set_mission(mission_items(command()))
+    gpi = {"time_boot_ms": 5000, "lat": 450000000, "lon": -1210000000, "alt": 200000}
+    assert a.feed("GLOBAL_POSITION_INT", gpi) is not None
+    total = len(a.mission.items)
+    first = a.feed("MISSION_CURRENT", {"seq": 2, "total": total, "mission_state": 3})
+    assert first is not None and first.CurrentWaypoint == a.mission.waypoint_of_seq[2]
+    assert a.feed("MISSION_CURRENT", {"seq": 2, "total": total, "mission_state": 3}) is None
+    later = a.feed("MISSION_CURRENT", {"seq": 4, "total": total, "mission_state": 3})
+    assert later is not None and later.CurrentWaypoint == a.mission.waypoint_of_seq[4]
+    assert later.Time == 5000  # the position it carries is the last sample's
