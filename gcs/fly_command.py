@@ -15,7 +15,7 @@ from services.messages import cmasi
 from services.scenario import Scenario, load_scenario
 
 DEMO = Path(__file__).resolve().parent / "demo" / "cfg_Demo.xml"
-DEMO_SPEEDUP = 8.0
+DEMO_SPEEDUP = 10.0  # the demo's ~10 min of flight in about a minute
 
 
 def free_udp_port() -> int:

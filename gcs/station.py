@@ -229,7 +229,10 @@ class Station:
 
     # -- running ----------------------------------------------------------------------------
     def _done_text(self) -> str:
-        return f"tasks done {len(self.progress.completed)}/{len(self.progress.assigned)}"
+        done = len(set(self.progress.completed) & set(self.progress.assigned))
+        total = len(self.progress.assigned)
+        filled = round(20 * done / total) if total else 0
+        return f"[{'#' * filled}{'.' * (20 - filled)}] tasks done {done}/{total}"
 
     def finished(self) -> bool:
         """Every request answered and every assigned task complete."""
