@@ -216,6 +216,9 @@ class RouteAggregatorService(Service):
             ar.EntityList = sorted(self.states)
         starts = {p.EntityID: (p.PlanningPosition, p.PlanningHeading) for p in req.PlanningStates}
         options = [o for t in tasks for o in self.options[(rid, t)].Options]
+        # a task whose options are only alternatives never flies one option after another of
+        # its own, so those legs are not asked for
+        chained = {t for t in tasks if any(c in self.options[(rid, t)].Composition for c in ".|")}
         plans = []
         for vid in ar.EntityList:
             if vid in starts:
@@ -233,7 +236,7 @@ class RouteAggregatorService(Service):
             legs = [self._leg(job, vid, None, o, start, heading) for o in mine]
             for a in mine:
                 for b in mine:
-                    if a is not b:
+                    if a is not b and (a.TaskID != b.TaskID or a.TaskID in chained):
                         legs.append(self._leg(job, vid, a, b, a.EndLocation, a.EndHeading))
             if legs:
                 plan = route.RoutePlanRequest(

@@ -15,7 +15,7 @@ SPEEDUP = 20.0
 
 
 @pytest.mark.timeout(30)
-def test_a_refused_fence_names_the_vehicle_and_payload_items_the_sim_lacks_are_left_out():
+def test_a_refused_fence_names_the_vehicle_and_payload_items_go_up_with_the_route():
     port = free_port()
 
     async def body():
@@ -55,11 +55,11 @@ def test_a_refused_fence_names_the_vehicle_and_payload_items_the_sim_lacks_are_l
                 return v, report
 
     v, report = run(body(), 25)
-    # DO_GIMBAL_MANAGER_PITCHYAW and DO_SET_ROI_LOCATION are refused by the sim (UNSUPPORTED)
-    assert report.dropped == [1000, 195]
-    assert report.items == 3  # DO_CHANGE_SPEED + 2 NAV_WAYPOINTs
-    assert [i.command for i in v.mission.items] == [178, 16, 16]
-    assert v.mission.waypoint_of_seq == {0: 1, 1: 1, 2: 2} and v.mission.tasks_at(2) == [8]
+    # the payload items go up with the route (the sim accepts and passes over them)
+    assert report.dropped == []
+    assert [i.command for i in v.mission.items] == [178, 16, 1000, 16, 195]
+    assert v.mission.waypoint_of_seq == {0: 1, 1: 1, 2: 1, 3: 2, 4: 2}
+    assert v.mission.tasks_at(3) == [8]
 
 
 @pytest.mark.timeout(30)

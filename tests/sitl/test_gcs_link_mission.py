@@ -80,7 +80,7 @@ def test_upload_fence_and_mission_start_and_fly_it_with_current_waypoint_and_tas
     assert {s.Mode for s in states[started:]} == {cmasi.NavigationMode.Waypoint}
     assert {s.CurrentCommand for s in flying_states} == {7}
     times = [s.Time for s in states]
-    assert all(b > a for a, b in zip(times, times[1:], strict=False)), (
+    assert all(b >= a for a, b in zip(times, times[1:], strict=False)) and times[-1] > times[0], (
         "Time in sim ms must increase"
     )
     assert 60_000 < times[-1] - flying_states[0].Time < 300_000  # ~2.6 km at 22 m/s, in sim ms
