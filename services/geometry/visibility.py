@@ -186,7 +186,7 @@ class VisibilityMap:
     def _candidates(self, p: np.ndarray) -> list:
         """Graph nodes a point might see along a segment tangent at the node: their indices,
         distances and a visibility memo (-1 unknown, 0 hidden, 1 seen), kept per point."""
-        key = (round(float(p[0]), 3), round(float(p[1]), 3))
+        key = (float(p[0]), float(p[1]))  # exact: matrix legs share the very same points
         hit = self._cache.get(key)
         if hit is not None:
             return hit
@@ -239,7 +239,7 @@ class VisibilityMap:
         """Why the point is forbidden (or None), and the point itself or, if it lies in the
         clearance band along a zone edge, the nearest point of the planning free space.
         Remembered per point: the legs of a cost matrix share their ends."""
-        key = (round(x, 3), round(y, 3))
+        key = (x, y)
         hit = self._points.get(key)
         if hit is not None:
             return hit
@@ -264,7 +264,7 @@ class VisibilityMap:
     # -- legs ---------------------------------------------------------------------------------
     def route(self, start: tuple[float, float], end: tuple[float, float]) -> Route | NoRoute:
         """Shortest path from start to end, or why there is none (remembered per leg)."""
-        key = (round(start[0], 3), round(start[1], 3), round(end[0], 3), round(end[1], 3))
+        key = (*start, *end)
         hit = self._legs.get(key)
         if hit is None:
             hit = self._route(start, end)

@@ -113,7 +113,8 @@ def test_collector_builds_complete_matrix_for_05_assign_tasks():
     expected = set()
     for v in (1, 2):
         expected |= {(v, 0, 0, t, o) for t, o in options}
-        expected |= {(v, *a, *b) for a in options for b in options if a != b}
+        # alternatives of one task never follow each other: no legs between them
+        expected |= {(v, *a, *b) for a in options for b in options if a[0] != b[0]}
     got = [
         (
             c.VehicleID,
@@ -124,10 +125,8 @@ def test_collector_builds_complete_matrix_for_05_assign_tasks():
         )
         for c in matrix.CostMatrix
     ]
-    assert len(got) == len(expected) == 2 * (12 + 12 * 11) and set(got) == expected
+    assert len(got) == len(expected) == 2 * (12 + 12 * 10) and set(got) == expected
     assert all(c.TimeToGo >= 0 for c in matrix.CostMatrix)
-    same = [c for c in matrix.CostMatrix if c.IntialTaskID == 1 and c.DestinationTaskID == 1]
-    assert all(c.TimeToGo == 0 for c in same)  # point search: both options at the same point
     statuses = [s.Info[0].Key for s in probe.of(cmasi.ServiceStatus)]
     assert statuses == ["AssignmentMatrix - full"]
     # a late duplicate TaskPlanOptions does not rebuild the matrix
@@ -210,7 +209,7 @@ def test_several_matrices_in_flight_are_kept_apart():
     holder.release(0, cost=333)
     bus.run_until_idle()
     first = probe.of(uxtask.AssignmentCostMatrix)[1]
-    assert first.CorrespondingAutomationRequestID == 1 and len(first.CostMatrix) == 2 * (2 + 2)
+    assert first.CorrespondingAutomationRequestID == 1 and len(first.CostMatrix) == 2 * 2
     assert {c.TimeToGo for c in first.CostMatrix if c.VehicleID == 2} == {222}
     assert bus.faults == []
 
@@ -224,12 +223,23 @@ def test_unreachable_legs_are_kept_negative_and_reported():
     bus.run_until_idle()
     (matrix,) = probe.of(uxtask.AssignmentCostMatrix)
     bad = [c for c in matrix.CostMatrix if c.TimeToGo < 0]
-    assert {(c.IntialTaskOption, c.DestinationTaskOption) for c in bad} == {
-        (0, 11),
-        (10, 11),
-        (11, 10),
-    }
+    assert {(c.IntialTaskOption, c.DestinationTaskOption) for c in bad} == {(0, 11)}
     status = probe.of(cmasi.ServiceStatus)[-1]
     assert status.Info[0].Key.startswith("RoutesNotFound")
     assert "V[1](0,0)-(7,11)\n" in status.Info[0].Value
+    assert bus.faults == []
+
+
+def test_options_of_a_task_that_chains_them_get_legs_between_them():
+    planner = RoutePlannerVisibilityService(ScenarioContext(frame=FRAME))
+    planner.configure()
+    bus, probe = _small_world(planner)
+    bus.publish(_request(5, [1], [8]), "validator")
+    opts = _options(5, 8, (500, 500), (-500, 500))
+    opts.Composition = ".(p10 p11)"  # fly option 10, then option 11
+    bus.publish(opts, "tasks")
+    bus.run_until_idle()
+    (matrix,) = probe.of(uxtask.AssignmentCostMatrix)
+    pairs = {(c.IntialTaskOption, c.DestinationTaskOption) for c in matrix.CostMatrix}
+    assert pairs == {(0, 10), (0, 11), (10, 11), (11, 10)}
     assert bus.faults == []

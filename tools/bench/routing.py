@@ -184,12 +184,17 @@ def main() -> None:
     )
 
     pairs = free_points(rng, vmap, 4000).reshape(2000, 2, 2)
-    t0 = time.perf_counter()
-    lengths = [vmap.length(tuple(a), tuple(b)) for a, b in pairs]
-    q = time.perf_counter() - t0
+    times = []
+    for _ in range(5):  # fresh caches each round; the best round is the machine's figure
+        vmap = VisibilityMap([keep_in], obstacles, clearance=1.0)
+        t0 = time.perf_counter()
+        lengths = [vmap.length(tuple(a), tuple(b)) for a, b in pairs]
+        times.append(time.perf_counter() - t0)
+    q, med = min(times), sorted(times)[len(times) // 2]
     print(
-        f"2000 cost-only queries: {q:.3f} s, {2000 / q:.0f} queries/s, "
-        f"{sum(x < 0 for x in lengths)} unreachable (target < 0.5 s, ratio {q / 0.5:.2f})"
+        f"2000 cost-only queries: best of 5 {q:.3f} s ({2000 / q:.0f} queries/s), median "
+        f"{med:.3f} s, {sum(x < 0 for x in lengths)} unreachable "
+        f"(target < 0.5 s, ratio {q / 0.5:.2f})"
     )
 
     sample = pairs[:60]
