@@ -26,7 +26,8 @@ NO_RESPONSE = "No UniqueAutomationResponse"
 class AssignmentTreeBranchBoundService(Service):
     """Config: ``NumberNodesMaximum`` (0 = no limit; > 0 stops once that many nodes exist and an
     assignment is known), ``CostFunction`` (MINMAX | CUMULATIVE), ``TimeBudget_ms`` (wall-time
-    budget of one search, default 200 so that a request is answered promptly; 0 = none).
+    budget of one search, default 100 so that a request is answered within ~0.3 s; small
+    problems are proven optimal well inside it; 0 = none).
 
     ``results`` holds one ``{"RequestID", "Cost", "Optimal", "Nodes", "Seconds"}`` per request
     handled, in order, for the plan JSON (Cost is None when no assignment was found)."""
@@ -54,7 +55,7 @@ class AssignmentTreeBranchBoundService(Service):
         super().configure(element, **attrs)
         self.node_limit = max(0, self.param("NumberNodesMaximum", 0, int))
         self.function = cost_function(self.param("CostFunction", "MINMAX", str))
-        self.budget_ms = max(0, self.param("TimeBudget_ms", 200, int))
+        self.budget_ms = max(0, self.param("TimeBudget_ms", 100, int))
 
     def start(self) -> None:
         self.on(uxtask.UniqueAutomationRequest, self._on_request)
