@@ -316,13 +316,14 @@ def render_module(model: Model, m: Mdm) -> str:
             ann, default = _annotation_and_default(model, f, m.series)
             out.append(f"    {f.name}: {ann} = {default}")
         out += [""]
-        specs = [_field_spec(model, f) for f in model.all_fields(s)]
-        if specs:
-            out.append(f"{s.name}.LMCP_FIELDS = (")
-            out += [f"    {sp}," for sp in specs]
+        own = [_field_spec(model, f) for f in s.fields]
+        inherited = f"{base}.LMCP_FIELDS + " if s.extends else ""
+        if own:
+            out.append(f"{s.name}.LMCP_FIELDS = {inherited}(")
+            out += [f"    {sp}," for sp in own]
             out.append(")")
         else:
-            out.append(f"{s.name}.LMCP_FIELDS = ()")
+            out.append(f"{s.name}.LMCP_FIELDS = {inherited}()")
         out.append("")
     if not any("field(" in line for line in out):
         out = [line.replace("dataclass, field", "dataclass") for line in out]

@@ -265,10 +265,7 @@ class PayloadAction(VehicleAction):
     PayloadID: int = 0
 
 
-PayloadAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
-    FieldSpec("PayloadID", "prim", "int64"),
-)
+PayloadAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (FieldSpec("PayloadID", "prim", "int64"),)
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -308,14 +305,7 @@ class SearchTask(Task):
     GroundSampleDistance: float = 0.0
 
 
-SearchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+SearchTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
     FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
     FieldSpec("DwellTime", "prim", "int64"),
     FieldSpec("GroundSampleDistance", "prim", "real32"),
@@ -428,16 +418,7 @@ class AirVehicleConfiguration(EntityConfiguration):
     MaxAltitudeType: AltitudeType = AltitudeType.MSL
 
 
-AirVehicleConfiguration.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("Affiliation", "prim", "string"),
-    FieldSpec("EntityType", "prim", "string"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("NominalSpeed", "prim", "real32"),
-    FieldSpec("NominalAltitude", "prim", "real32"),
-    FieldSpec("NominalAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("PayloadConfigurationList", "struct", "afrl.cmasi.PayloadConfiguration", array=True),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
+AirVehicleConfiguration.LMCP_FIELDS = EntityConfiguration.LMCP_FIELDS + (
     FieldSpec("MinimumSpeed", "prim", "real32"),
     FieldSpec("MaximumSpeed", "prim", "real32"),
     FieldSpec("NominalFlightProfile", "struct", "afrl.cmasi.FlightProfile"),
@@ -525,32 +506,7 @@ class AirVehicleState(EntityState):
     WindDirection: float = 0.0
 
 
-AirVehicleState.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("u", "prim", "real32"),
-    FieldSpec("v", "prim", "real32"),
-    FieldSpec("w", "prim", "real32"),
-    FieldSpec("udot", "prim", "real32"),
-    FieldSpec("vdot", "prim", "real32"),
-    FieldSpec("wdot", "prim", "real32"),
-    FieldSpec("Heading", "prim", "real32"),
-    FieldSpec("Pitch", "prim", "real32"),
-    FieldSpec("Roll", "prim", "real32"),
-    FieldSpec("p", "prim", "real32"),
-    FieldSpec("q", "prim", "real32"),
-    FieldSpec("r", "prim", "real32"),
-    FieldSpec("Course", "prim", "real32"),
-    FieldSpec("Groundspeed", "prim", "real32"),
-    FieldSpec("Location", "struct", "afrl.cmasi.Location3D"),
-    FieldSpec("EnergyAvailable", "prim", "real32"),
-    FieldSpec("ActualEnergyRate", "prim", "real32"),
-    FieldSpec("PayloadStateList", "struct", "afrl.cmasi.PayloadState", array=True),
-    FieldSpec("CurrentWaypoint", "prim", "int64"),
-    FieldSpec("CurrentCommand", "prim", "int64"),
-    FieldSpec("Mode", "enum", "afrl.cmasi.NavigationMode"),
-    FieldSpec("AssociatedTasks", "prim", "int64", array=True),
-    FieldSpec("Time", "prim", "int64"),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
+AirVehicleState.LMCP_FIELDS = EntityState.LMCP_FIELDS + (
     FieldSpec("Airspeed", "prim", "real32"),
     FieldSpec("VerticalSpeed", "prim", "real32"),
     FieldSpec("WindSpeed", "prim", "real32"),
@@ -588,17 +544,7 @@ class AreaSearchTask(SearchTask):
     ViewAngleList: list[Wedge] = field(default_factory=list)
 
 
-AreaSearchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+AreaSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
     FieldSpec("SearchArea", "struct", "afrl.cmasi.AbstractGeometry"),
     FieldSpec("ViewAngleList", "struct", "afrl.cmasi.Wedge", array=True),
 )
@@ -613,9 +559,7 @@ class CameraAction(PayloadAction):
     HorizontalFieldOfView: float = 0.0
 
 
-CameraAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
-    FieldSpec("PayloadID", "prim", "int64"),
+CameraAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
     FieldSpec("HorizontalFieldOfView", "prim", "real32"),
 )
 
@@ -635,10 +579,7 @@ class CameraConfiguration(PayloadConfiguration):
     VideoStreamVerticalResolution: int = 0
 
 
-CameraConfiguration.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("PayloadKind", "prim", "string"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+CameraConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
     FieldSpec("SupportedWavelengthBand", "enum", "afrl.cmasi.WavelengthBand"),
     FieldSpec("FieldOfViewMode", "enum", "afrl.cmasi.FOVOperationMode"),
     FieldSpec("MinHorizontalFieldOfView", "prim", "real32"),
@@ -661,9 +602,7 @@ class GimballedPayloadState(PayloadState):
     Rotation: float = 0.0
 
 
-GimballedPayloadState.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+GimballedPayloadState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
     FieldSpec("PointingMode", "enum", "afrl.cmasi.GimbalPointingMode"),
     FieldSpec("Azimuth", "prim", "real32"),
     FieldSpec("Elevation", "prim", "real32"),
@@ -683,13 +622,7 @@ class CameraState(GimballedPayloadState):
     Centerpoint: Location3D | None = None
 
 
-CameraState.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("PointingMode", "enum", "afrl.cmasi.GimbalPointingMode"),
-    FieldSpec("Azimuth", "prim", "real32"),
-    FieldSpec("Elevation", "prim", "real32"),
-    FieldSpec("Rotation", "prim", "real32"),
+CameraState.LMCP_FIELDS = GimballedPayloadState.LMCP_FIELDS + (
     FieldSpec("HorizontalFieldOfView", "prim", "real32"),
     FieldSpec("VerticalFieldOfView", "prim", "real32"),
     FieldSpec("Footprint", "struct", "afrl.cmasi.Location3D", array=True),
@@ -707,7 +640,7 @@ class Circle(AbstractGeometry):
     Radius: float = 0.0
 
 
-Circle.LMCP_FIELDS = (
+Circle.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
     FieldSpec("CenterPoint", "struct", "afrl.cmasi.Location3D"),
     FieldSpec("Radius", "prim", "real32"),
 )
@@ -724,9 +657,7 @@ class GimbalAngleAction(PayloadAction):
     Rotation: float = 0.0
 
 
-GimbalAngleAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
-    FieldSpec("PayloadID", "prim", "int64"),
+GimbalAngleAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
     FieldSpec("Azimuth", "prim", "real32"),
     FieldSpec("Elevation", "prim", "real32"),
     FieldSpec("Rotation", "prim", "real32"),
@@ -755,10 +686,7 @@ class GimbalConfiguration(PayloadConfiguration):
     ContainedPayloadList: list[int] = field(default_factory=list)
 
 
-GimbalConfiguration.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("PayloadKind", "prim", "string"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+GimbalConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
     FieldSpec("SupportedPointingModes", "enum", "afrl.cmasi.GimbalPointingMode", array=True),
     FieldSpec("MinAzimuth", "prim", "real32"),
     FieldSpec("MaxAzimuth", "prim", "real32"),
@@ -791,9 +719,7 @@ class GimbalScanAction(PayloadAction):
     Cycles: int = 0
 
 
-GimbalScanAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
-    FieldSpec("PayloadID", "prim", "int64"),
+GimbalScanAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
     FieldSpec("AzimuthSlewRate", "prim", "real32"),
     FieldSpec("ElevationSlewRate", "prim", "real32"),
     FieldSpec("StartAzimuth", "prim", "real32"),
@@ -814,9 +740,7 @@ class GimbalStareAction(PayloadAction):
     Duration: int = 0
 
 
-GimbalStareAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
-    FieldSpec("PayloadID", "prim", "int64"),
+GimbalStareAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
     FieldSpec("Starepoint", "struct", "afrl.cmasi.Location3D"),
     FieldSpec("Duration", "prim", "int64"),
 )
@@ -834,9 +758,7 @@ class GimbalState(PayloadState):
     Rotation: float = 0.0
 
 
-GimbalState.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+GimbalState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
     FieldSpec("PointingMode", "enum", "afrl.cmasi.GimbalPointingMode"),
     FieldSpec("Azimuth", "prim", "real32"),
     FieldSpec("Elevation", "prim", "real32"),
@@ -852,19 +774,7 @@ class KeepInZone(AbstractZone):
     LMCP_TYPE_ID = 29
 
 
-KeepInZone.LMCP_FIELDS = (
-    FieldSpec("ZoneID", "prim", "int64"),
-    FieldSpec("MinAltitude", "prim", "real32"),
-    FieldSpec("MinAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("MaxAltitude", "prim", "real32"),
-    FieldSpec("MaxAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("AffectedAircraft", "prim", "int64", array=True),
-    FieldSpec("StartTime", "prim", "int64"),
-    FieldSpec("EndTime", "prim", "int64"),
-    FieldSpec("Padding", "prim", "real32"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("Boundary", "struct", "afrl.cmasi.AbstractGeometry"),
-)
+KeepInZone.LMCP_FIELDS = AbstractZone.LMCP_FIELDS + ()
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -876,18 +786,7 @@ class KeepOutZone(AbstractZone):
     ZoneType: ZoneAvoidanceType = ZoneAvoidanceType.Physical
 
 
-KeepOutZone.LMCP_FIELDS = (
-    FieldSpec("ZoneID", "prim", "int64"),
-    FieldSpec("MinAltitude", "prim", "real32"),
-    FieldSpec("MinAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("MaxAltitude", "prim", "real32"),
-    FieldSpec("MaxAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("AffectedAircraft", "prim", "int64", array=True),
-    FieldSpec("StartTime", "prim", "int64"),
-    FieldSpec("EndTime", "prim", "int64"),
-    FieldSpec("Padding", "prim", "real32"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("Boundary", "struct", "afrl.cmasi.AbstractGeometry"),
+KeepOutZone.LMCP_FIELDS = AbstractZone.LMCP_FIELDS + (
     FieldSpec("ZoneType", "enum", "afrl.cmasi.ZoneAvoidanceType"),
 )
 
@@ -903,17 +802,7 @@ class LineSearchTask(SearchTask):
     UseInertialViewAngles: bool = False
 
 
-LineSearchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+LineSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
     FieldSpec("PointList", "struct", "afrl.cmasi.Location3D", array=True),
     FieldSpec("ViewAngleList", "struct", "afrl.cmasi.Wedge", array=True),
     FieldSpec("UseInertialViewAngles", "prim", "bool"),
@@ -928,7 +817,7 @@ class NavigationAction(VehicleAction):
     LMCP_TYPE_ID = 32
 
 
-NavigationAction.LMCP_FIELDS = (FieldSpec("AssociatedTaskList", "prim", "int64", array=True),)
+NavigationAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + ()
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -940,8 +829,7 @@ class GoToWaypointAction(NavigationAction):
     WaypointNumber: int = 0
 
 
-GoToWaypointAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+GoToWaypointAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
     FieldSpec("WaypointNumber", "prim", "int64"),
 )
 
@@ -962,8 +850,7 @@ class LoiterAction(NavigationAction):
     Location: Location3D = field(default_factory=Location3D)
 
 
-LoiterAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+LoiterAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
     FieldSpec("LoiterType", "enum", "afrl.cmasi.LoiterType"),
     FieldSpec("Radius", "prim", "real32"),
     FieldSpec("Axis", "prim", "real32"),
@@ -984,14 +871,7 @@ class LoiterTask(Task):
     DesiredAction: LoiterAction = field(default_factory=LoiterAction)
 
 
-LoiterTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+LoiterTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
     FieldSpec("DesiredAction", "struct", "afrl.cmasi.LoiterAction"),
 )
 
@@ -1014,11 +894,7 @@ class Waypoint(Location3D):
     AssociatedTasks: list[int] = field(default_factory=list)
 
 
-Waypoint.LMCP_FIELDS = (
-    FieldSpec("Latitude", "prim", "real64"),
-    FieldSpec("Longitude", "prim", "real64"),
-    FieldSpec("Altitude", "prim", "real32"),
-    FieldSpec("AltitudeType", "enum", "afrl.cmasi.AltitudeType"),
+Waypoint.LMCP_FIELDS = Location3D.LMCP_FIELDS + (
     FieldSpec("Number", "prim", "int64"),
     FieldSpec("NextWaypoint", "prim", "int64"),
     FieldSpec("Speed", "prim", "real32"),
@@ -1042,14 +918,7 @@ class MustFlyTask(Task):
     UseAltitude: bool = True
 
 
-MustFlyTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+MustFlyTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
     FieldSpec("Position", "struct", "afrl.cmasi.Location3D"),
     FieldSpec("UseAltitude", "prim", "bool"),
 )
@@ -1120,17 +989,7 @@ class PointSearchTask(SearchTask):
     ViewAngleList: list[Wedge] = field(default_factory=list)
 
 
-PointSearchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+PointSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
     FieldSpec("SearchLocation", "struct", "afrl.cmasi.Location3D"),
     FieldSpec("StandoffDistance", "prim", "real32"),
     FieldSpec("ViewAngleList", "struct", "afrl.cmasi.Wedge", array=True),
@@ -1146,7 +1005,9 @@ class Polygon(AbstractGeometry):
     BoundaryPoints: list[Location3D] = field(default_factory=list)
 
 
-Polygon.LMCP_FIELDS = (FieldSpec("BoundaryPoints", "struct", "afrl.cmasi.Location3D", array=True),)
+Polygon.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
+    FieldSpec("BoundaryPoints", "struct", "afrl.cmasi.Location3D", array=True),
+)
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -1161,7 +1022,7 @@ class Rectangle(AbstractGeometry):
     Rotation: float = 0.0
 
 
-Rectangle.LMCP_FIELDS = (
+Rectangle.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
     FieldSpec("CenterPoint", "struct", "afrl.cmasi.Location3D"),
     FieldSpec("Width", "prim", "real32"),
     FieldSpec("Height", "prim", "real32"),
@@ -1251,11 +1112,7 @@ class MissionCommand(VehicleActionCommand):
     FirstWaypoint: int = 0
 
 
-MissionCommand.LMCP_FIELDS = (
-    FieldSpec("CommandID", "prim", "int64"),
-    FieldSpec("VehicleID", "prim", "int64"),
-    FieldSpec("VehicleActionList", "struct", "afrl.cmasi.VehicleAction", array=True),
-    FieldSpec("Status", "enum", "afrl.cmasi.CommandStatusType"),
+MissionCommand.LMCP_FIELDS = VehicleActionCommand.LMCP_FIELDS + (
     FieldSpec("WaypointList", "struct", "afrl.cmasi.Waypoint", array=True),
     FieldSpec("FirstWaypoint", "prim", "int64"),
 )
@@ -1271,8 +1128,7 @@ class VideoStreamAction(VehicleAction):
     ActiveSensor: int = 0
 
 
-VideoStreamAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+VideoStreamAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (
     FieldSpec("VideoStreamID", "prim", "int32"),
     FieldSpec("ActiveSensor", "prim", "int32"),
 )
@@ -1287,10 +1143,7 @@ class VideoStreamConfiguration(PayloadConfiguration):
     AvailableSensorList: list[int] = field(default_factory=list)
 
 
-VideoStreamConfiguration.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("PayloadKind", "prim", "string"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+VideoStreamConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
     FieldSpec("AvailableSensorList", "prim", "int64", array=True),
 )
 
@@ -1304,9 +1157,7 @@ class VideoStreamState(PayloadState):
     ActiveSensor: int = 0
 
 
-VideoStreamState.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+VideoStreamState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
     FieldSpec("ActiveSensor", "prim", "int64"),
 )
 
@@ -1367,8 +1218,7 @@ class FlightDirectorAction(NavigationAction):
     ClimbRate: float = 0.0
 
 
-FlightDirectorAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+FlightDirectorAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
     FieldSpec("Speed", "prim", "real32"),
     FieldSpec("SpeedType", "enum", "afrl.cmasi.SpeedType"),
     FieldSpec("Heading", "prim", "real32"),
@@ -1415,11 +1265,7 @@ class FollowPathCommand(VehicleActionCommand):
     RepeatMode: TravelMode = TravelMode.SinglePass
 
 
-FollowPathCommand.LMCP_FIELDS = (
-    FieldSpec("CommandID", "prim", "int64"),
-    FieldSpec("VehicleID", "prim", "int64"),
-    FieldSpec("VehicleActionList", "struct", "afrl.cmasi.VehicleAction", array=True),
-    FieldSpec("Status", "enum", "afrl.cmasi.CommandStatusType"),
+FollowPathCommand.LMCP_FIELDS = VehicleActionCommand.LMCP_FIELDS + (
     FieldSpec("FirstWaypoint", "prim", "int64"),
     FieldSpec("WaypointList", "struct", "afrl.cmasi.PathWaypoint", array=True),
     FieldSpec("StartTime", "prim", "int64"),
@@ -1437,23 +1283,7 @@ class PathWaypoint(Waypoint):
     PauseTime: int = 0
 
 
-PathWaypoint.LMCP_FIELDS = (
-    FieldSpec("Latitude", "prim", "real64"),
-    FieldSpec("Longitude", "prim", "real64"),
-    FieldSpec("Altitude", "prim", "real32"),
-    FieldSpec("AltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("Number", "prim", "int64"),
-    FieldSpec("NextWaypoint", "prim", "int64"),
-    FieldSpec("Speed", "prim", "real32"),
-    FieldSpec("SpeedType", "enum", "afrl.cmasi.SpeedType"),
-    FieldSpec("ClimbRate", "prim", "real32"),
-    FieldSpec("TurnType", "enum", "afrl.cmasi.TurnType"),
-    FieldSpec("VehicleActionList", "struct", "afrl.cmasi.VehicleAction", array=True),
-    FieldSpec("ContingencyWaypointA", "prim", "int64"),
-    FieldSpec("ContingencyWaypointB", "prim", "int64"),
-    FieldSpec("AssociatedTasks", "prim", "int64", array=True),
-    FieldSpec("PauseTime", "prim", "int64"),
-)
+PathWaypoint.LMCP_FIELDS = Waypoint.LMCP_FIELDS + (FieldSpec("PauseTime", "prim", "int64"),)
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -1465,8 +1295,7 @@ class StopMovementAction(VehicleAction):
     Location: Location3D | None = None
 
 
-StopMovementAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+StopMovementAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (
     FieldSpec("Location", "struct", "afrl.cmasi.Location3D", optional=True),
 )
 

@@ -81,10 +81,7 @@ class PowerConfiguration(cmasi.PayloadConfiguration):
     NominalPowerConfiguration: PowerPlant = PowerPlant.Gasoline
 
 
-PowerConfiguration.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("PayloadKind", "prim", "string"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+PowerConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS + (
     FieldSpec("NominalPowerConfiguration", "enum", "afrl.impact.PowerPlant"),
 )
 
@@ -100,10 +97,7 @@ class RadioConfiguration(cmasi.PayloadConfiguration):
     Timeout: int = 120000
 
 
-RadioConfiguration.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("PayloadKind", "prim", "string"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+RadioConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS + (
     FieldSpec("Range", "prim", "real32"),
     FieldSpec("RallyPoint", "struct", "afrl.cmasi.Location3D", optional=True),
     FieldSpec("Timeout", "prim", "int64"),
@@ -121,16 +115,7 @@ class RadioTowerConfiguration(cmasi.EntityConfiguration):
     Enabled: bool = True
 
 
-RadioTowerConfiguration.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("Affiliation", "prim", "string"),
-    FieldSpec("EntityType", "prim", "string"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("NominalSpeed", "prim", "real32"),
-    FieldSpec("NominalAltitude", "prim", "real32"),
-    FieldSpec("NominalAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("PayloadConfigurationList", "struct", "afrl.cmasi.PayloadConfiguration", array=True),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
+RadioTowerConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS + (
     FieldSpec("Position", "struct", "afrl.cmasi.Location3D"),
     FieldSpec("Range", "prim", "real32"),
     FieldSpec("Enabled", "prim", "bool"),
@@ -147,9 +132,7 @@ class RadioState(cmasi.PayloadState):
     InRange: bool = False
 
 
-RadioState.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+RadioState.LMCP_FIELDS = cmasi.PayloadState.LMCP_FIELDS + (
     FieldSpec("Enabled", "prim", "bool"),
     FieldSpec("InRange", "prim", "bool"),
 )
@@ -164,32 +147,7 @@ class RadioTowerState(cmasi.EntityState):
     Enabled: bool = True
 
 
-RadioTowerState.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("u", "prim", "real32"),
-    FieldSpec("v", "prim", "real32"),
-    FieldSpec("w", "prim", "real32"),
-    FieldSpec("udot", "prim", "real32"),
-    FieldSpec("vdot", "prim", "real32"),
-    FieldSpec("wdot", "prim", "real32"),
-    FieldSpec("Heading", "prim", "real32"),
-    FieldSpec("Pitch", "prim", "real32"),
-    FieldSpec("Roll", "prim", "real32"),
-    FieldSpec("p", "prim", "real32"),
-    FieldSpec("q", "prim", "real32"),
-    FieldSpec("r", "prim", "real32"),
-    FieldSpec("Course", "prim", "real32"),
-    FieldSpec("Groundspeed", "prim", "real32"),
-    FieldSpec("Location", "struct", "afrl.cmasi.Location3D"),
-    FieldSpec("EnergyAvailable", "prim", "real32"),
-    FieldSpec("ActualEnergyRate", "prim", "real32"),
-    FieldSpec("PayloadStateList", "struct", "afrl.cmasi.PayloadState", array=True),
-    FieldSpec("CurrentWaypoint", "prim", "int64"),
-    FieldSpec("CurrentCommand", "prim", "int64"),
-    FieldSpec("Mode", "enum", "afrl.cmasi.NavigationMode"),
-    FieldSpec("AssociatedTasks", "prim", "int64", array=True),
-    FieldSpec("Time", "prim", "int64"),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
+RadioTowerState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + (
     FieldSpec("Enabled", "prim", "bool"),
 )
 
@@ -203,10 +161,7 @@ class ImpactPayloadConfiguration(cmasi.PayloadConfiguration):
     AvailablePayloads: list[ImpactPayloadType] = field(default_factory=list)
 
 
-ImpactPayloadConfiguration.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("PayloadKind", "prim", "string"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+ImpactPayloadConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS + (
     FieldSpec("AvailablePayloads", "enum", "afrl.impact.ImpactPayloadType", array=True),
 )
 
@@ -222,8 +177,7 @@ class DeployImpactPayload(cmasi.VehicleAction):
     TargetEntityID: int = 0
 
 
-DeployImpactPayload.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+DeployImpactPayload.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
     FieldSpec("VehicleID", "prim", "int64"),
     FieldSpec("DeployedPayload", "enum", "afrl.impact.ImpactPayloadType"),
     FieldSpec("TargetEntityID", "prim", "int64"),
@@ -239,9 +193,7 @@ class PowerPlantState(cmasi.PayloadState):
     ActivePowerPlant: PowerPlant = PowerPlant.Gasoline
 
 
-PowerPlantState.LMCP_FIELDS = (
-    FieldSpec("PayloadID", "prim", "int64"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
+PowerPlantState.LMCP_FIELDS = cmasi.PayloadState.LMCP_FIELDS + (
     FieldSpec("ActivePowerPlant", "enum", "afrl.impact.PowerPlant"),
 )
 
@@ -555,17 +507,7 @@ class ImpactPointSearchTask(cmasi.SearchTask):
     DesiredAction: cmasi.LoiterAction | None = None
 
 
-ImpactPointSearchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+ImpactPointSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
     FieldSpec("SearchLocationID", "prim", "int64"),
     FieldSpec("SearchLocation", "struct", "afrl.cmasi.Location3D", optional=True),
     FieldSpec("StandoffDistance", "prim", "real32"),
@@ -586,17 +528,7 @@ class PatternSearchTask(cmasi.SearchTask):
     Extent: float = 0.0
 
 
-PatternSearchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+PatternSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
     FieldSpec("SearchLocationID", "prim", "int64"),
     FieldSpec("SearchLocation", "struct", "afrl.cmasi.Location3D", optional=True),
     FieldSpec("Pattern", "enum", "afrl.impact.AreaSearchPattern"),
@@ -615,17 +547,7 @@ class AngledAreaSearchTask(cmasi.SearchTask):
     StartPoint: cmasi.Location3D | None = None
 
 
-AngledAreaSearchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+AngledAreaSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
     FieldSpec("SearchAreaID", "prim", "int64"),
     FieldSpec("SweepAngle", "prim", "real32"),
     FieldSpec("StartPoint", "struct", "afrl.cmasi.Location3D", optional=True),
@@ -643,17 +565,7 @@ class ImpactLineSearchTask(cmasi.SearchTask):
     UseInertialViewAngles: bool = False
 
 
-ImpactLineSearchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+ImpactLineSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
     FieldSpec("LineID", "prim", "int64"),
     FieldSpec("ViewAngleList", "struct", "afrl.cmasi.Wedge", array=True),
     FieldSpec("UseInertialViewAngles", "prim", "bool"),
@@ -669,17 +581,7 @@ class WatchTask(cmasi.SearchTask):
     WatchedEntityID: int = 0
 
 
-WatchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+WatchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
     FieldSpec("WatchedEntityID", "prim", "int64"),
 )
 
@@ -694,17 +596,7 @@ class MultiVehicleWatchTask(cmasi.SearchTask):
     NumberVehicles: int = 1
 
 
-MultiVehicleWatchTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+MultiVehicleWatchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
     FieldSpec("WatchedEntityID", "prim", "int64"),
     FieldSpec("NumberVehicles", "prim", "byte"),
 )
@@ -721,14 +613,7 @@ class CommRelayTask(cmasi.Task):
     TowerID: int = 0
 
 
-CommRelayTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+CommRelayTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
     FieldSpec("SupportedEntityID", "prim", "int64"),
     FieldSpec("DestinationLocation", "struct", "afrl.cmasi.Location3D", optional=True),
     FieldSpec("TowerID", "prim", "int64"),
@@ -745,14 +630,7 @@ class CordonTask(cmasi.Task):
     StandoffDistance: float = 100.0
 
 
-CordonTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+CordonTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
     FieldSpec("CordonLocation", "struct", "afrl.cmasi.Location3D"),
     FieldSpec("StandoffDistance", "prim", "real32"),
 )
@@ -770,14 +648,7 @@ class BlockadeTask(cmasi.Task):
     ProtectedLocation: cmasi.Location3D | None = None
 
 
-BlockadeTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+BlockadeTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
     FieldSpec("BlockedEntityID", "prim", "int64"),
     FieldSpec("StandoffDistance", "prim", "real32"),
     FieldSpec("NumberVehicles", "prim", "byte"),
@@ -797,17 +668,7 @@ class EscortTask(cmasi.SearchTask):
     StandoffDistance: float = 100.0
 
 
-EscortTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-    FieldSpec("DesiredWavelengthBands", "enum", "afrl.cmasi.WavelengthBand", array=True),
-    FieldSpec("DwellTime", "prim", "int64"),
-    FieldSpec("GroundSampleDistance", "prim", "real32"),
+EscortTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
     FieldSpec("SupportedEntityID", "prim", "int64"),
     FieldSpec("RouteID", "prim", "int64"),
     FieldSpec("PrescribedWaypoints", "struct", "afrl.cmasi.Waypoint", array=True),
@@ -857,19 +718,7 @@ class WaterZone(cmasi.AbstractZone):
     LMCP_TYPE_ID = 34
 
 
-WaterZone.LMCP_FIELDS = (
-    FieldSpec("ZoneID", "prim", "int64"),
-    FieldSpec("MinAltitude", "prim", "real32"),
-    FieldSpec("MinAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("MaxAltitude", "prim", "real32"),
-    FieldSpec("MaxAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("AffectedAircraft", "prim", "int64", array=True),
-    FieldSpec("StartTime", "prim", "int64"),
-    FieldSpec("EndTime", "prim", "int64"),
-    FieldSpec("Padding", "prim", "real32"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("Boundary", "struct", "afrl.cmasi.AbstractGeometry"),
-)
+WaterZone.LMCP_FIELDS = cmasi.AbstractZone.LMCP_FIELDS + ()
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -882,14 +731,7 @@ class PayloadDropTask(cmasi.Task):
     BDALocation: cmasi.Location3D = field(default_factory=cmasi.Location3D)
 
 
-PayloadDropTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+PayloadDropTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
     FieldSpec("DropLocation", "struct", "afrl.cmasi.Location3D"),
     FieldSpec("BDALocation", "struct", "afrl.cmasi.Location3D"),
 )

@@ -62,8 +62,7 @@ class TrackEntityAction(cmasi.VehicleAction):
     ReturnToWaypoint: int = 0
 
 
-TrackEntityAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+TrackEntityAction.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
     FieldSpec("EntityID", "prim", "uint32"),
     FieldSpec("SensorID", "prim", "uint32"),
     FieldSpec("ReturnToWaypoint", "prim", "uint32"),
@@ -81,14 +80,7 @@ class TrackEntityTask(cmasi.Task):
     GroundSampleDistance: float = 0.0
 
 
-TrackEntityTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+TrackEntityTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
     FieldSpec("EntityID", "prim", "uint32"),
     FieldSpec("SensorModality", "enum", "afrl.cmasi.WavelengthBand"),
     FieldSpec("GroundSampleDistance", "prim", "real32"),

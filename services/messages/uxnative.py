@@ -116,8 +116,7 @@ class SafeHeadingAction(cmasi.VehicleAction):
     UseSpeed: bool = False
 
 
-SafeHeadingAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+SafeHeadingAction.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
     FieldSpec("VehicleID", "prim", "int64"),
     FieldSpec("OperatingRegion", "prim", "int64"),
     FieldSpec("LeadAheadDistance", "prim", "real32"),
@@ -161,10 +160,7 @@ class BandwidthTest(EntityLocation):
     Payload: str = ""
 
 
-BandwidthTest.LMCP_FIELDS = (
-    FieldSpec("EntityID", "prim", "int64"),
-    FieldSpec("Position", "struct", "afrl.cmasi.Location3D"),
-    FieldSpec("Time", "prim", "int64"),
+BandwidthTest.LMCP_FIELDS = EntityLocation.LMCP_FIELDS + (
     FieldSpec("MessageID", "prim", "int64"),
     FieldSpec("Payload", "prim", "string"),
 )
@@ -330,8 +326,7 @@ class SpeedOverrideAction(cmasi.VehicleAction):
     Speed: float = 0.0
 
 
-SpeedOverrideAction.LMCP_FIELDS = (
-    FieldSpec("AssociatedTaskList", "prim", "int64", array=True),
+SpeedOverrideAction.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
     FieldSpec("VehicleID", "prim", "int64"),
     FieldSpec("Speed", "prim", "real32"),
 )

@@ -23,15 +23,7 @@ class AssignmentCoordinatorTask(cmasi.Task):
     LMCP_TYPE_ID = 1
 
 
-AssignmentCoordinatorTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
-)
+AssignmentCoordinatorTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + ()
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -44,14 +36,7 @@ class RendezvousTask(cmasi.Task):
     RendezvousStates: list[PlanningState] = field(default_factory=list)
 
 
-RendezvousTask.LMCP_FIELDS = (
-    FieldSpec("TaskID", "prim", "int64"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("EligibleEntities", "prim", "int64", array=True),
-    FieldSpec("RevisitRate", "prim", "real32"),
-    FieldSpec("Parameters", "struct", "afrl.cmasi.KeyValuePair", array=True),
-    FieldSpec("Priority", "prim", "byte"),
-    FieldSpec("Required", "prim", "bool"),
+RendezvousTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
     FieldSpec("NumberOfParticipants", "prim", "byte"),
     FieldSpec("RendezvousStates", "struct", "uxas.messages.task.PlanningState", array=True),
 )

@@ -27,16 +27,7 @@ class GroundVehicleConfiguration(cmasi.EntityConfiguration):
     EnergyRate: float = 0.0
 
 
-GroundVehicleConfiguration.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("Affiliation", "prim", "string"),
-    FieldSpec("EntityType", "prim", "string"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("NominalSpeed", "prim", "real32"),
-    FieldSpec("NominalAltitude", "prim", "real32"),
-    FieldSpec("NominalAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("PayloadConfigurationList", "struct", "afrl.cmasi.PayloadConfiguration", array=True),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
+GroundVehicleConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS + (
     FieldSpec("RoadGraphID", "prim", "int64"),
     FieldSpec("MinimumSpeed", "prim", "real32"),
     FieldSpec("MaximumSpeed", "prim", "real32"),
@@ -52,33 +43,7 @@ class GroundVehicleState(cmasi.EntityState):
     LMCP_TYPE_ID = 2
 
 
-GroundVehicleState.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("u", "prim", "real32"),
-    FieldSpec("v", "prim", "real32"),
-    FieldSpec("w", "prim", "real32"),
-    FieldSpec("udot", "prim", "real32"),
-    FieldSpec("vdot", "prim", "real32"),
-    FieldSpec("wdot", "prim", "real32"),
-    FieldSpec("Heading", "prim", "real32"),
-    FieldSpec("Pitch", "prim", "real32"),
-    FieldSpec("Roll", "prim", "real32"),
-    FieldSpec("p", "prim", "real32"),
-    FieldSpec("q", "prim", "real32"),
-    FieldSpec("r", "prim", "real32"),
-    FieldSpec("Course", "prim", "real32"),
-    FieldSpec("Groundspeed", "prim", "real32"),
-    FieldSpec("Location", "struct", "afrl.cmasi.Location3D"),
-    FieldSpec("EnergyAvailable", "prim", "real32"),
-    FieldSpec("ActualEnergyRate", "prim", "real32"),
-    FieldSpec("PayloadStateList", "struct", "afrl.cmasi.PayloadState", array=True),
-    FieldSpec("CurrentWaypoint", "prim", "int64"),
-    FieldSpec("CurrentCommand", "prim", "int64"),
-    FieldSpec("Mode", "enum", "afrl.cmasi.NavigationMode"),
-    FieldSpec("AssociatedTasks", "prim", "int64", array=True),
-    FieldSpec("Time", "prim", "int64"),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
-)
+GroundVehicleState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + ()
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -95,16 +60,7 @@ class SurfaceVehicleConfiguration(cmasi.EntityConfiguration):
     MaxBankRate: float = 0.0
 
 
-SurfaceVehicleConfiguration.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("Affiliation", "prim", "string"),
-    FieldSpec("EntityType", "prim", "string"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("NominalSpeed", "prim", "real32"),
-    FieldSpec("NominalAltitude", "prim", "real32"),
-    FieldSpec("NominalAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("PayloadConfigurationList", "struct", "afrl.cmasi.PayloadConfiguration", array=True),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
+SurfaceVehicleConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS + (
     FieldSpec("WaterArea", "prim", "int64"),
     FieldSpec("MinimumSpeed", "prim", "real32"),
     FieldSpec("MaximumSpeed", "prim", "real32"),
@@ -124,32 +80,7 @@ class SurfaceVehicleState(cmasi.EntityState):
     Speed: float = 0.0
 
 
-SurfaceVehicleState.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("u", "prim", "real32"),
-    FieldSpec("v", "prim", "real32"),
-    FieldSpec("w", "prim", "real32"),
-    FieldSpec("udot", "prim", "real32"),
-    FieldSpec("vdot", "prim", "real32"),
-    FieldSpec("wdot", "prim", "real32"),
-    FieldSpec("Heading", "prim", "real32"),
-    FieldSpec("Pitch", "prim", "real32"),
-    FieldSpec("Roll", "prim", "real32"),
-    FieldSpec("p", "prim", "real32"),
-    FieldSpec("q", "prim", "real32"),
-    FieldSpec("r", "prim", "real32"),
-    FieldSpec("Course", "prim", "real32"),
-    FieldSpec("Groundspeed", "prim", "real32"),
-    FieldSpec("Location", "struct", "afrl.cmasi.Location3D"),
-    FieldSpec("EnergyAvailable", "prim", "real32"),
-    FieldSpec("ActualEnergyRate", "prim", "real32"),
-    FieldSpec("PayloadStateList", "struct", "afrl.cmasi.PayloadState", array=True),
-    FieldSpec("CurrentWaypoint", "prim", "int64"),
-    FieldSpec("CurrentCommand", "prim", "int64"),
-    FieldSpec("Mode", "enum", "afrl.cmasi.NavigationMode"),
-    FieldSpec("AssociatedTasks", "prim", "int64", array=True),
-    FieldSpec("Time", "prim", "int64"),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
+SurfaceVehicleState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + (
     FieldSpec("BankAngle", "prim", "real32"),
     FieldSpec("Speed", "prim", "real32"),
 )
@@ -163,17 +94,7 @@ class StationarySensorConfiguration(cmasi.EntityConfiguration):
     LMCP_TYPE_ID = 5
 
 
-StationarySensorConfiguration.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("Affiliation", "prim", "string"),
-    FieldSpec("EntityType", "prim", "string"),
-    FieldSpec("Label", "prim", "string"),
-    FieldSpec("NominalSpeed", "prim", "real32"),
-    FieldSpec("NominalAltitude", "prim", "real32"),
-    FieldSpec("NominalAltitudeType", "enum", "afrl.cmasi.AltitudeType"),
-    FieldSpec("PayloadConfigurationList", "struct", "afrl.cmasi.PayloadConfiguration", array=True),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
-)
+StationarySensorConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS + ()
 
 
 @dataclass(eq=True, kw_only=True, slots=True)
@@ -184,33 +105,7 @@ class StationarySensorState(cmasi.EntityState):
     LMCP_TYPE_ID = 6
 
 
-StationarySensorState.LMCP_FIELDS = (
-    FieldSpec("ID", "prim", "int64"),
-    FieldSpec("u", "prim", "real32"),
-    FieldSpec("v", "prim", "real32"),
-    FieldSpec("w", "prim", "real32"),
-    FieldSpec("udot", "prim", "real32"),
-    FieldSpec("vdot", "prim", "real32"),
-    FieldSpec("wdot", "prim", "real32"),
-    FieldSpec("Heading", "prim", "real32"),
-    FieldSpec("Pitch", "prim", "real32"),
-    FieldSpec("Roll", "prim", "real32"),
-    FieldSpec("p", "prim", "real32"),
-    FieldSpec("q", "prim", "real32"),
-    FieldSpec("r", "prim", "real32"),
-    FieldSpec("Course", "prim", "real32"),
-    FieldSpec("Groundspeed", "prim", "real32"),
-    FieldSpec("Location", "struct", "afrl.cmasi.Location3D"),
-    FieldSpec("EnergyAvailable", "prim", "real32"),
-    FieldSpec("ActualEnergyRate", "prim", "real32"),
-    FieldSpec("PayloadStateList", "struct", "afrl.cmasi.PayloadState", array=True),
-    FieldSpec("CurrentWaypoint", "prim", "int64"),
-    FieldSpec("CurrentCommand", "prim", "int64"),
-    FieldSpec("Mode", "enum", "afrl.cmasi.NavigationMode"),
-    FieldSpec("AssociatedTasks", "prim", "int64", array=True),
-    FieldSpec("Time", "prim", "int64"),
-    FieldSpec("Info", "struct", "afrl.cmasi.KeyValuePair", array=True),
-)
+StationarySensorState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + ()
 
 
 __all__ = [

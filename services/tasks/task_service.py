@@ -7,6 +7,7 @@ TaskImplementationResponse (§6.7) and Active/Completed from EntityState.
 
 from __future__ import annotations
 
+import abc
 import dataclasses
 import itertools
 import xml.etree.ElementTree as ET
@@ -46,7 +47,7 @@ def register_task(cls: type[TaskService]) -> type[TaskService]:
     return cls
 
 
-class TaskService(TaskProgress, Service):
+class TaskService(TaskProgress, Service, abc.ABC):
     """Base of every task service; subclasses set TASK_TYPE and implement ``build_options``."""
 
     TASK_TYPE: ClassVar[type[cmasi.Task]] = cmasi.Task
@@ -157,9 +158,9 @@ class TaskService(TaskProgress, Service):
         """Whether a vehicle has what the task needs (e.g. a camera); all vehicles by default."""
         return True
 
+    @abc.abstractmethod
     def build_options(self, vehicles_: list[cmasi.EntityConfiguration]) -> None:
         """Add options with :meth:`add_option` (and footprint/route round trips if needed)."""
-        raise NotImplementedError
 
     def transition_leg(
         self, req: uxtask.TaskImplementationRequest, plan: OptionPlan
