@@ -10,6 +10,7 @@ from __future__ import annotations
 from services.geometry.roads import RoadError, RoadNetwork
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, vehicles
+from services.routing.plan_answers import answer, failed, refuse
 from services.service import Service, register
 
 GROUND_GROUP = "GroundPathPlanner"
@@ -58,29 +59,16 @@ class OsmPlannerService(Service):
         elif speed <= 0:
             why = f"vehicle {req.VehicleID} has NominalSpeed {speed:g} m/s"
         if why:
-            self.status(
-                cmasi.ServiceStatusType.Error,
-                self.TYPE_NAME,
-                f"RoutePlanRequest {req.RequestID}: {why}",
-            )
-            plans = [_failed(c.RouteID, why) for c in req.RouteRequests]
-        else:
-            plans = [self._plan(c, speed, req.IsCostOnlyRequest) for c in req.RouteRequests]
-        self.reply(
-            route.RoutePlanResponse(
-                ResponseID=req.RequestID,
-                AssociatedTaskID=req.AssociatedTaskID,
-                VehicleID=req.VehicleID,
-                OperatingRegion=req.OperatingRegion,
-                RouteResponses=plans,
-            )
-        )
+            refuse(self, req, why)
+            return
+        plans = [self._plan(c, speed, req.IsCostOnlyRequest) for c in req.RouteRequests]
+        answer(self, req, plans)
 
     def _plan(self, leg: route.RouteConstraints, speed: float, cost_only: bool) -> route.RoutePlan:
         frame = self.context.frame
         drive = self.roads.drive(to_xy(frame, leg.StartLocation), to_xy(frame, leg.EndLocation))
         if drive is None:
-            return _failed(leg.RouteID, "start and end are not connected by road")
+            return failed(leg.RouteID, "start and end are not connected by road")
         plan = route.RoutePlan(RouteID=leg.RouteID, RouteCost=int(drive.length / speed * 1000))
         if not cost_only:
             alt, alt_type = leg.StartLocation.Altitude, leg.StartLocation.AltitudeType
@@ -99,11 +87,3 @@ class OsmPlannerService(Service):
                     )
                 )
         return plan
-
-
-def _failed(route_id: int, reason: str) -> route.RoutePlan:
-    return route.RoutePlan(
-        RouteID=route_id,
-        RouteCost=-1,
-        RouteError=[cmasi.KeyValuePair(Key="RouteNotFound", Value=reason)],
-    )

@@ -16,6 +16,7 @@ from services.geometry.smoothing import smooth
 from services.geometry.visibility import NoRoute, Route, VisibilityMap
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, vehicles
+from services.routing.plan_answers import answer, failed, refuse
 from services.routing.regions import RegionBook
 from services.service import Service, register
 
@@ -97,33 +98,20 @@ class RoutePlannerVisibilityService(Service):
         elif params.speed <= 0:
             why = f"vehicle {req.VehicleID} has NominalSpeed {params.speed:g} m/s"
         if why:
-            self.status(
-                cmasi.ServiceStatusType.Error,
-                self.TYPE_NAME,
-                f"RoutePlanRequest {req.RequestID}: {why}",
-            )
-            plans = [_failed(c.RouteID, why) for c in req.RouteRequests]
-        else:
-            frame = self.context.frame
-            found = vmap.routes(
-                [
-                    (to_xy(frame, c.StartLocation), to_xy(frame, c.EndLocation))
-                    for c in req.RouteRequests
-                ]
-            )
-            plans = [
-                self._plan(vmap, params, c, f, req.IsCostOnlyRequest)
-                for c, f in zip(req.RouteRequests, found, strict=True)
+            refuse(self, req, why)
+            return
+        frame = self.context.frame
+        found = vmap.routes(
+            [
+                (to_xy(frame, c.StartLocation), to_xy(frame, c.EndLocation))
+                for c in req.RouteRequests
             ]
-        self.reply(
-            route.RoutePlanResponse(
-                ResponseID=req.RequestID,
-                AssociatedTaskID=req.AssociatedTaskID,
-                VehicleID=req.VehicleID,
-                OperatingRegion=req.OperatingRegion,
-                RouteResponses=plans,
-            )
         )
+        plans = [
+            self._plan(vmap, params, c, f, req.IsCostOnlyRequest)
+            for c, f in zip(req.RouteRequests, found, strict=True)
+        ]
+        answer(self, req, plans)
 
     def _plan(
         self,
@@ -135,7 +123,7 @@ class RoutePlannerVisibilityService(Service):
     ) -> route.RoutePlan:
         frame = self.context.frame
         if not isinstance(found, Route):
-            return _failed(leg.RouteID, found.reason)
+            return failed(leg.RouteID, found.reason)
         plan = route.RoutePlan(
             RouteID=leg.RouteID, RouteCost=int(found.length / params.speed * 1000)
         )
@@ -148,11 +136,3 @@ class RoutePlannerVisibilityService(Service):
                     cmasi.Waypoint(Latitude=lat, Longitude=lon, Altitude=alt, AltitudeType=alt_type)
                 )
         return plan
-
-
-def _failed(route_id: int, reason: str) -> route.RoutePlan:
-    return route.RoutePlan(
-        RouteID=route_id,
-        RouteCost=-1,
-        RouteError=[cmasi.KeyValuePair(Key="RouteNotFound", Value=reason)],
-    )
