@@ -30,14 +30,10 @@ class PlanRecord:
         elif isinstance(msg, cmasi.ServiceStatus):
             self.statuses.append(msg)
 
-    @staticmethod
-    def _service(run: ScenarioRun, type_name: str):
-        return next((s for s in run.services if s.TYPE_NAME == type_name), None)
-
     def answered(self, run: ScenarioRun) -> list[tuple[cmasi.AutomationRequest | None, object]]:
         """(request, AutomationResponse) per AutomationRequest in arrival order; a request still
         unanswered gets an empty response saying so."""
-        arv = self._service(run, "AutomationRequestValidatorService")
+        arv = run.service("AutomationRequestValidatorService")
         if arv is None:
             return [(None, r) for r in self.responses]
         out = []
@@ -54,8 +50,8 @@ class PlanRecord:
 
     def plan_json(self, run: ScenarioRun) -> dict:
         """The ▶ plan JSON object."""
-        atbb = self._service(run, "AssignmentTreeBranchBoundService")
-        arv = self._service(run, "AutomationRequestValidatorService")
+        atbb = run.service("AssignmentTreeBranchBoundService")
+        arv = run.service("AutomationRequestValidatorService")
         results = {r["RequestID"]: r for r in getattr(atbb, "results", [])}
         assignment = []
         if arv is not None:

@@ -150,10 +150,7 @@ class Station:
                 self._queue(m)
 
     def _request_of(self, response) -> cmasi.AutomationRequest | None:
-        arv = next(
-            (s for s in self.run.services if s.TYPE_NAME == "AutomationRequestValidatorService"),
-            None,
-        )
+        arv = self.run.service("AutomationRequestValidatorService")
         for rec in getattr(arv, "records", []):
             if rec.response is response:
                 return rec.request
@@ -237,11 +234,15 @@ class Station:
     def finished(self) -> bool:
         """Every request answered and every assigned task complete."""
         answered = self.record.answered(self.run)
-        if len(answered) < len(self.world.requests) or self.run.busy() and not answered:
+        if len(answered) < len(self.world.requests) or self._unanswered():
             return False
         if not self.progress.assigned:
             return bool(answered) and all(not r.MissionCommandList for _, r in answered)
         return set(self.progress.assigned) <= set(self.progress.completed)
+
+    def _unanswered(self) -> bool:
+        arv = self.run.service("AutomationRequestValidatorService")
+        return any(rec.response is None for rec in getattr(arv, "records", []))
 
     async def _pace_telemetry(self) -> None:
         """At a high speed-up ask for position, attitude and HUD every ``speedup / 40`` sim

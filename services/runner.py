@@ -38,6 +38,10 @@ class ScenarioRun:
     def busy(self) -> bool:
         return any(s.busy() for s in self.services)
 
+    def service(self, type_name: str) -> Service | None:
+        """The first service of a UxAS type in this run (None if the scenario has none)."""
+        return next((s for s in self.services if s.TYPE_NAME == type_name), None)
+
     def run(self, settle_ms: int = 1000, limit_ms: int | None = None) -> bool:
         """Send every scenario message, then keep time going while a service is busy, and
         ``settle_ms`` more. Returns False if work was still in flight at ``limit_ms``.
