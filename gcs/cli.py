@@ -82,6 +82,35 @@ def cmd_plan(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_replay(args: argparse.Namespace) -> int:
+    """Replay a bus log; exit 0 if the AutomationResponses match the log's, else 1."""
+    from gcs.replay import ReplayError, is_input, logged_responses, replay
+
+    try:
+        result = replay(args.log, args.scenario)
+    except ReplayError as exc:
+        raise CliError(str(exc)) from None
+    responses, logged = result.responses(), logged_responses(result.lines)
+    same = responses == logged
+    if args.json:
+        out = result.record.plan_json(result.run)
+        out["LoggedAutomationResponses"] = logged
+        out["Reproduced"] = same
+        json.dump(out, sys.stdout, indent=1)
+        sys.stdout.write("\n")
+    else:
+        inputs = sum(1 for x in result.lines if is_input(x))
+        print(f"replayed {args.log}: {len(result.lines)} lines, {inputs} inputs")
+        for k, resp in enumerate(responses, start=1):
+            vehicles = [m["VehicleID"] for m in resp["MissionCommandList"]]
+            print(f"request {k}: missions for vehicles {vehicles}")
+        print(
+            f"{len(responses)} AutomationResponses "
+            + ("reproduce the log's" if same else f"differ from the log's {len(logged)}")
+        )
+    return 0 if same else 1
+
+
 def cmd_sim(args: argparse.Namespace) -> int:
     import vehicles
     from gcs.scenario_vehicles import sim_specs
@@ -137,6 +166,16 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--rrd", metavar="FILE", help="write a Rerun recording of the plan")
     p.add_argument("--plan-dir", metavar="DIR", help="write one QGroundControl .plan per vehicle")
     p.set_defaults(func=cmd_plan)
+
+    r = sub.add_parser("replay", help="feed a bus log back through the services")
+    r.add_argument("log", metavar="LOG", help="a bus log written by --log")
+    r.add_argument("--json", action="store_true", help="print the plan JSON of the replay")
+    r.add_argument(
+        "--scenario",
+        metavar="CFG",
+        help="take the services and parameters from this cfg (default: the default pipeline)",
+    )
+    r.set_defaults(func=cmd_replay)
 
     d = sub.add_parser("demo", help="fly the bundled demo scenario with simulated aircraft")
     d.add_argument(

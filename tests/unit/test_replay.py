@@ -1,0 +1,121 @@
+"""``gcs replay LOG``: a bus log fed back through the services gives the same AutomationResponses
+(issue 7, item 7)."""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import json
+from pathlib import Path
+
+import pytest
+
+from gcs.cli import main
+from gcs.replay import LogLine, is_input, read_log
+from services.messages import cmasi
+
+CFG = Path("/work/shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg.xml")
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory) -> tuple[Path, list[dict]]:
+    """05_AssignTasks planned with --log: the log file and the plan's AutomationResponses."""
+    log = tmp_path_factory.mktemp("replay") / "bus.jsonl"
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["plan", str(CFG), "--json", "--log", str(log)]) == 0
+    responses = json.loads(buf.getvalue())["AutomationResponses"]
+    assert responses and all(r["MissionCommandList"] for r in responses)
+    return log, responses
+
+
+def _replay_json(capsys, *argv: str) -> tuple[int, dict]:
+    code = main(["replay", *argv, "--json"])
+    return code, json.loads(capsys.readouterr().out)
+
+
+@pytest.mark.parametrize("with_cfg", [False, True], ids=["default-pipeline", "scenario-cfg"])
+def test_replay_reproduces_the_automation_responses(planned, capsys, with_cfg):
+    log, responses = planned
+    argv = [str(log)] + (["--scenario", str(CFG)] if with_cfg else [])
+    code, out = _replay_json(capsys, *argv)
+    assert code == 0
+    assert out["Reproduced"] is True
+    assert out["AutomationResponses"] == responses
+    assert out["LoggedAutomationResponses"] == responses
+
+
+def test_replay_text_output(planned, capsys):
+    log, _ = planned
+    assert main(["replay", str(log)]) == 0
+    text = capsys.readouterr().out
+    assert "missions for vehicles" in text and "reproduce the log's" in text
+
+
+def test_a_changed_input_is_reported_as_not_reproduced(planned, tmp_path, capsys):
+    """Drop vehicle 2's state from the inputs: the request is no longer plannable as logged."""
+    log, responses = planned
+    kept = []
+    for raw in log.read_text().splitlines():
+        line = json.loads(raw)
+        msg = line["msg"]
+        if msg["LmcpType"] == "afrl.cmasi.AirVehicleState" and msg["ID"] == 2:
+            continue
+        kept.append(raw)
+    changed = tmp_path / "changed.jsonl"
+    changed.write_text("\n".join(kept) + "\n")
+    code, out = _replay_json(capsys, str(changed))
+    assert code == 1
+    assert out["Reproduced"] is False
+    assert out["LoggedAutomationResponses"] == responses
+    assert out["AutomationResponses"] != responses
+
+
+def test_inputs_are_the_lines_of_senders_that_are_not_rebuilt():
+    def line(sender: str) -> LogLine:
+        return LogLine(1, 0, sender, "broadcast", cmasi.AirVehicleState())
+
+    assert is_input(line("SendMessagesService"))
+    assert is_input(line("gcs"))
+    assert is_input(line("bus"))
+    assert not is_input(line("RouteAggregatorService"))
+    assert not is_input(line("CmasiPointSearchTaskService[1]"))
+    assert not is_input(line("WaypointPlanManagerService#2"))
+
+
+@pytest.mark.parametrize(
+    ("bad", "problem"),
+    [
+        ("{not json", "not JSON"),
+        (
+            '{"t_ms": 0, "from": "gcs", "to": "broadcast", "msg": {"LmcpType": "afrl.x.Nope"}}',
+            "unknown LmcpType",
+        ),
+        ('{"t_ms": -5, "from": "gcs", "to": "broadcast", "msg": {}}', "t_ms"),
+        ("[1, 2]", "expected an object"),
+    ],
+)
+def test_a_bad_log_line_is_one_line_error_with_file_and_line(
+    planned, tmp_path, capsys, bad, problem
+):
+    log, _ = planned
+    lines = log.read_text().splitlines()
+    broken = tmp_path / "broken.jsonl"
+    broken.write_text("\n".join(lines[:4] + [bad] + lines[4:]) + "\n")
+    assert main(["replay", str(broken)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert f"{broken}:5:" in err and problem in err
+
+
+def test_a_missing_log_is_one_line_error(tmp_path, capsys):
+    assert main(["replay", str(tmp_path / "none.jsonl")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "none.jsonl" in err
+
+
+def test_read_log_keeps_line_numbers(planned):
+    log, _ = planned
+    lines = read_log(log)
+    assert [x.number for x in lines] == list(range(1, len(lines) + 1))
+    assert lines[0].sender == "SendMessagesService"
