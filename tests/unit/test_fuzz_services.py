@@ -1,0 +1,163 @@
+"""Fuzzing the services (issue 7, item 5): random instances of every message type a service
+subscribes to never make an exception escape a handler, and the pipeline still plans
+05_AssignTasks afterwards. Derandomized, bounded example counts."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from gcs.plan_record import PlanRecord
+from services import catalog  # noqa: F401 - registers every service type
+from services.bus import Bus
+from services.clock import Clock
+from services.messages import LmcpObject, cmasi, subtypes
+from services.runner import build
+from services.scenario import load_scenario
+from services.service import SERVICE_TYPES, Service
+from services.tasks.task_service import TaskService
+from tests.lmcp_strategies import instances
+
+CFG = Path("/work/shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg.xml")
+EXAMPLES_PER_SERVICE = 120
+EXAMPLES_PER_PIPELINE_SERVICE = 40
+STEP_MS = 250  # scenario time let run after each fuzzed message, so timers fire too
+
+
+def _fuzz(examples: int) -> settings:
+    return settings(
+        max_examples=examples,
+        derandomize=True,
+        database=None,
+        deadline=None,
+        suppress_health_check=list(HealthCheck),
+    )
+
+
+SCENARIO = load_scenario(CFG)
+SERVICE_CLASSES = sorted({cls for cls in SERVICE_TYPES.values()}, key=lambda c: c.TYPE_NAME)
+
+
+def _task_for(cls: type[TaskService]) -> cmasi.Task:
+    """A valid task of the service's type: the scenario's own where it has one."""
+    for task in SCENARIO.objects(cmasi.Task):
+        if type(task) is cls.TASK_TYPE:
+            return task
+    where = SCENARIO.objects(cmasi.PointSearchTask)[0].SearchLocation
+    if cls.TASK_TYPE is cmasi.LoiterTask:
+        return cmasi.LoiterTask(TaskID=70, DesiredAction=cmasi.LoiterAction(Location=where))
+    if cls.TASK_TYPE is cmasi.MustFlyTask:
+        return cmasi.MustFlyTask(TaskID=80, Position=where)
+    raise AssertionError(f"no task known for {cls.TYPE_NAME}")
+
+
+def _make(cls: type[Service]) -> Service:
+    if issubclass(cls, TaskService):
+        service = cls(SCENARIO.context, task=_task_for(cls))
+    else:
+        service = cls(SCENARIO.context)
+    service.configure()
+    return service
+
+
+def _messages_for(service: Service) -> st.SearchStrategy[LmcpObject]:
+    """Every handled type weighted alike, then one of its concrete classes, then an instance."""
+    bases = sorted(service._handlers, key=lambda c: c.LMCP_FULL_NAME)
+    return st.sampled_from(bases).flatmap(
+        lambda base: st.sampled_from(subtypes(base)).flatmap(lambda c: instances(c, 2))
+    )
+
+
+def _faults(bus: Bus) -> str:
+    return "\n".join(f"{f.service} on {f.what}: {f.error}\n{f.trace}" for f in bus.faults[:3])
+
+
+def _feed(bus: Bus, service: Service, examples: int) -> int:
+    """Send ``examples`` random messages to ``service``, running time on after each one."""
+    seen = [0]
+
+    @_fuzz(examples)
+    @given(_messages_for(service))
+    def feed(msg: LmcpObject) -> None:
+        seen[0] += 1
+        bus.send(msg, to=service.name, sender="fuzz")
+        bus.run_until(bus.clock.now_ms() + STEP_MS)
+        assert bus.faults == [], _faults(bus)
+
+    feed()
+    return seen[0]
+
+
+@pytest.mark.parametrize("cls", SERVICE_CLASSES, ids=lambda c: c.TYPE_NAME)
+def test_no_exception_escapes_a_service_fed_random_messages(cls: type[Service]):
+    bus = Bus(Clock())
+    service = bus.add(_make(cls))
+    assert bus.faults == [], _faults(bus)
+    for m in SCENARIO.messages:  # a world to react to, so deeper paths are reached
+        if not isinstance(m.msg, cmasi.AutomationRequest):
+            bus.send(m.msg, to=service.name, sender="scenario")
+    bus.run_until_idle()
+    if not service._handlers:
+        pytest.skip(f"{cls.TYPE_NAME} subscribes to nothing")
+    assert _feed(bus, service, EXAMPLES_PER_SERVICE) > 0
+    assert bus.faults == [], _faults(bus)
+
+
+def test_the_pipeline_survives_fuzzing_and_still_plans_05_assign_tasks():
+    bus = Bus(Clock())
+    record = PlanRecord(bus)
+    run = build(SCENARIO, bus)
+    assert run.run()
+    assert len(record.responses) == 1 and record.responses[0].MissionCommandList
+    fed = 0
+    for name in list(bus.services):  # the cfg's services, the task services, ServiceManager
+        service = bus.services.get(name)
+        if service is not None and service._handlers:
+            fed += _feed(bus, service, EXAMPLES_PER_PIPELINE_SERVICE)
+    assert fed > 0
+    # Garbage may have overwritten the world (zones, states, tasks): send it again, then ask.
+    t0 = bus.clock.now_ms() + 1000
+    request = SCENARIO.objects(cmasi.AutomationRequest)[0]
+    scenario_msgs = [m for m in SCENARIO.messages if m.msg is not request]
+    for k, m in enumerate(scenario_msgs):
+        bus.clock.call_at(t0 + 10 * k, lambda msg=m.msg: bus.publish(msg, sender="scenario"))
+    t_request = t0 + 10 * len(scenario_msgs) + 2000
+    bus.clock.call_at(t_request, lambda: bus.publish(request, sender="scenario"))
+    bus.run_until(t_request)
+    assert bus.run_while(run.busy, t_request + 60_000)
+    assert bus.faults == [], _faults(bus)
+    first, final = record.responses[0], record.responses[-1]
+    assert final is not first
+    assert sorted(m.VehicleID for m in final.MissionCommandList) == [1, 2]
+    assert all(m.WaypointList for m in final.MissionCommandList)
+    # The same tasks planned as before the fuzzing (TaskRelationships picks 3 or 5, not both).
+    assert _tagged(final) == _tagged(first) >= {1, 2, 4, 6}
+
+
+def _tagged(response: cmasi.AutomationResponse) -> set[int]:
+    return {
+        t for m in response.MissionCommandList for w in m.WaypointList for t in w.AssociatedTasks
+    }
+
+
+class _Fragile(Service):
+    """Crashes on any EntityState with a negative ID: the fuzzer must notice."""
+
+    TYPE_NAME = "Fragile"
+
+    def start(self) -> None:
+        self.on(cmasi.EntityState, self._state)
+
+    def _state(self, msg: cmasi.EntityState) -> None:
+        if msg.ID < 0:
+            raise ValueError("negative id")
+
+
+def test_the_fuzzer_notices_a_handler_that_crashes():
+    bus = Bus(Clock())
+    service = bus.add(_Fragile())
+    with pytest.raises(AssertionError, match="negative id"):
+        _feed(bus, service, 200)
