@@ -29,6 +29,10 @@ CORE_COMMANDS = frozenset({16, 17, 18, 19, 20, 21, 22, 177, 178})
 MAV_MODE_FLAG_SAFETY_ARMED = 128
 MAV_RESULT_ACCEPTED = 0
 MODE_WAIT_S = 2.0
+# A lossy link times a transfer or a command out now and then; these are tried again (a refusal
+# is not). A good link never gets past the first attempt, so this costs it nothing.
+ATTEMPTS = 8
+TRANSIENT = ("TIMEOUT", "TRANSFER_CANCELLED", "BUSY", "no answer within", "CONNECTION_ERROR")
 
 
 class LinkError(RuntimeError):
@@ -103,6 +107,7 @@ class VehicleLink:
         self.states = 0
         self.last_state: cmasi.AirVehicleState | None = None
         self.uploads: list[UploadReport] = []
+        self.retries = 0  # transfers and commands tried again after a transient failure
         self._mission_raw = MissionRawAsync(system)
         self._action = ActionAsync(system)
         self._direct = MavlinkDirectAsync(system)
@@ -172,6 +177,19 @@ class VehicleLink:
             why = getattr(result, "name", None) or str(e)
             raise LinkError(f"{self.name}: {what} refused: {why}") from e
 
+    async def _retry(self, what: str, make, timeout_s: float, attempts: int = ATTEMPTS):
+        """``_call`` again on a transient failure (a timeout or a cancelled transfer), up to
+        ``attempts`` times; a refusal is raised at once."""
+        for attempt in range(1, attempts + 1):
+            try:
+                return await self._call(what, make(), timeout_s)
+            except LinkError as e:
+                if attempt == attempts or not any(t in str(e) for t in TRANSIENT):
+                    raise
+                self.retries += 1
+                log.info("%s: %s, attempt %d of %d", self.name, e, attempt + 1, attempts)
+        raise AssertionError("unreachable")
+
     async def fly(
         self,
         mission: MissionMap,
@@ -185,8 +203,9 @@ class VehicleLink:
             raise LinkError(f"{self.name}: MissionCommand {mission.command_id} has no items")
         t0 = time.monotonic()
         if fence:
-            await self._call(
-                "fence upload", self._mission_raw.upload_geofence(mavsdk_items(fence)), timeout_s
+            items = mavsdk_items(fence)
+            await self._retry(
+                "fence upload", lambda: self._mission_raw.upload_geofence(items), timeout_s
             )
         dropped: list[int] = []
         try:
@@ -202,8 +221,10 @@ class VehicleLink:
         self.assembler.set_mission(mission)
         replaced = self.assembler.in_mission_mode
         if replaced:
-            await self._call(
-                "set current item 0", self._mission_raw.set_current_mission_item(0), timeout_s
+            await self._retry(
+                "set current item 0",
+                lambda: self._mission_raw.set_current_mission_item(0),
+                timeout_s,
             )
         else:
             await self.start(timeout_s)
@@ -221,9 +242,10 @@ class VehicleLink:
         return report
 
     async def _upload(self, mission: MissionMap, timeout_s: float) -> None:
-        await self._call(
-            f"upload of {len(mission.items)} mission items",
-            self._mission_raw.upload_mission(mavsdk_items(mission.items)),
+        items = mavsdk_items(mission.items)
+        await self._retry(
+            f"upload of {len(items)} mission items",
+            lambda: self._mission_raw.upload_mission(items),
             timeout_s,
         )
 
@@ -232,8 +254,8 @@ class VehicleLink:
         mavsdk's start_mission sends DO_SET_MODE in the autopilot's own encoding; a vehicle
         that is not in mission mode soon after gets MAV_CMD_MISSION_START as well."""
         if not self.assembler.base_mode & MAV_MODE_FLAG_SAFETY_ARMED:
-            await self._call("arm", self._action.arm(), timeout_s)
-        await self._call("start mission", self._mission_raw.start_mission(), timeout_s)
+            await self._retry("arm", self._action.arm, timeout_s)
+        await self._retry("start mission", self._mission_raw.start_mission, timeout_s)
         if await self._wait_mission_mode(MODE_WAIT_S):
             return
         await self.command_long(MAV_CMD_MISSION_START, timeout_s=timeout_s)
@@ -263,7 +285,9 @@ class VehicleLink:
             target_component_id=1,
             fields_json=json.dumps(fields),
         )
-        ack = await self._call(f"command {command}", self._direct.send_command(msg), timeout_s)
+        ack = await self._retry(
+            f"command {command}", lambda: self._direct.send_command(msg), timeout_s
+        )
         result = json.loads(ack.fields_json or "{}").get("result")
         if result != MAV_RESULT_ACCEPTED:
             raise LinkError(f"{self.name}: command {command} answered MAV_RESULT {result}")
