@@ -62,8 +62,10 @@ The vehicle as seen over MAVLink (sim.vehicle.SimVehicle):
       AUTOPILOT_VERSION on request. time_boot_ms everywhere is sim time.
     * Parameters (sim.params): PARAM_REQUEST_LIST/READ/SET over an ArduPlane-style table
       (AIRSPEED_CRUISE, ROLL_LIMIT_DEG, WP_RADIUS, WP_LOITER_RAD, RTL_ALTITUDE, FENCE_ENABLE,
-      FENCE_ACTION, NAVL1_PERIOD, ...). Garbage, truncated and corrupt datagrams are dropped and
-      counted in SimVehicle.link.stats; they never raise.
+      FENCE_ACTION, NAVL1_PERIOD, ...; FS_GCS_ENABL, FS_LONG_TIMEOUT, FS_LONG_ACTN: after that
+      many wall seconds without a GCS HEARTBEAT, continue the AUTO mission or RTL). Garbage,
+      truncated and corrupt datagrams are dropped and counted in SimVehicle.link.stats; they
+      never raise.
 
 Inside: sim.fdm (JSBSim at 60 Hz, packaged J3Cub airframe by default), sim.control (bank/pitch
 inner loops, altitude and airspeed hold with airspeed priority), sim.guidance (L1 lateral

@@ -80,6 +80,11 @@ def default_params(
             "FENCE_ACTION": Param(0.0, 0, 6, doc="0 report only, 1 RTL, 6 GUIDED to return pt"),
             "NAVL1_PERIOD": Param(17.0, 5, 60, doc="L1 period, s"),
             "NAVL1_DAMPING": Param(0.75, 0.5, 1.0, doc="L1 damping ratio"),
+            "FS_GCS_ENABL": Param(0.0, 0, 1, doc="GCS-loss failsafe: 0 off, 1 on"),
+            "FS_LONG_TIMEOUT": Param(
+                5.0, 1, 300, doc="wall s without a GCS HEARTBEAT before the failsafe acts"
+            ),
+            "FS_LONG_ACTN": Param(0.0, 0, 1, doc="GCS-loss action in AUTO: 0 continue, 1 RTL"),
             "SIM_SPEEDUP": Param(speedup, read_only=True, doc="sim time per wall time, 0 unpaced"),
         }
     )

@@ -11,7 +11,7 @@ from struct import error as struct_error
 from sim import commands
 from sim import items as it
 from sim import telemetry as tm
-from sim.autopilot import MODE_GUIDED, MODE_RTL, Autopilot, Orbit
+from sim.autopilot import MODE_AUTO, MODE_GUIDED, MODE_RTL, Autopilot, Orbit
 from sim.control import Controller, Gains
 from sim.fdm import FlightModel
 from sim.fence import Fence, check_list
@@ -26,6 +26,7 @@ CONTROL_DIVIDER = 2  # JSBSim steps per autopilot step (30 Hz control)
 FENCE_DIVIDER = 3  # control steps per fence check (10 Hz)
 PARAM_TYPE_REAL32 = 9
 SEVERITY_WARNING, SEVERITY_INFO = 4, 6
+MAV_TYPE_GCS = 6
 
 
 class SimVehicle:
@@ -91,6 +92,8 @@ class SimVehicle:
         self.unhandled = 0
         self._steps = 0
         self._heartbeat_now = False
+        self.gcs_heard: float | None = None  # wall time of the last GCS HEARTBEAT
+        self.gcs_failsafe = False  # True while the GCS-loss failsafe is on
 
     @property
     def port(self) -> int:
@@ -181,11 +184,40 @@ class SimVehicle:
         for text in ap.events:
             self.statustext(text)
         ap.events.clear()
+        self._check_gcs_loss(now)
         if self._heartbeat_now:
             self._heartbeat_now = False
             self.send_now(tm.HEARTBEAT)
         for mid in self.telemetry.due(self.sim_time):
             self.send_now(mid)
+
+    def _check_gcs_loss(self, now: float) -> None:
+        """ArduPlane's long GCS failsafe: with FS_GCS_ENABL on, once a GCS has been heard and
+        then stays silent for FS_LONG_TIMEOUT wall seconds (the GCS heartbeats by the wall
+        clock, whatever the speed-up), FS_LONG_ACTN 1 turns an AUTO flight into RTL; 0 flies
+        on. Outside AUTO it RTLs either way. Hearing the GCS again clears it (the mode stays)."""
+        if self.gcs_heard is None or self.params["FS_GCS_ENABL"] < 0.5:
+            return
+        silent = now - self.gcs_heard
+        if not self.gcs_failsafe and silent > self.params["FS_LONG_TIMEOUT"]:
+            self.gcs_failsafe = True
+            ap = self.autopilot
+            rtl = int(self.params["FS_LONG_ACTN"]) == 1 or ap.mode not in (MODE_AUTO, MODE_RTL)
+            self.statustext(
+                f"GCS failsafe: {'RTL' if rtl else 'continuing'} after {silent:.0f} s",
+                SEVERITY_WARNING,
+            )
+            if rtl:
+                ap.set_mode(MODE_RTL)
+                self._heartbeat_now = True
+
+    def _gcs_heartbeat(self, msg, now: float) -> None:
+        if int(getattr(msg, "type", -1)) != MAV_TYPE_GCS:
+            return
+        self.gcs_heard = now
+        if self.gcs_failsafe:
+            self.gcs_failsafe = False
+            self.statustext("GCS failsafe cleared")
 
     def _for_us(self, msg) -> bool:
         ts = getattr(msg, "target_system", 0)
@@ -194,7 +226,10 @@ class SimVehicle:
 
     def _dispatch(self, msg, now: float) -> None:
         kind = msg.get_type()
-        if kind == "HEARTBEAT" or not self._for_us(msg):
+        if kind == "HEARTBEAT":
+            self._gcs_heartbeat(msg, now)
+            return
+        if not self._for_us(msg):
             return
         if self.mission.handle(msg, now):
             return
