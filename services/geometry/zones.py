@@ -13,6 +13,7 @@ import shapely
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 
+from services.geometry.finite import non_finite
 from services.geometry.frame import LocalFrame
 from services.messages import cmasi
 
@@ -84,6 +85,9 @@ def grow(poly: BaseGeometry, distance: float) -> BaseGeometry:
 
 def zone_polygon(zone: cmasi.AbstractZone, frame: LocalFrame) -> Polygon:
     """The area a zone forbids (keep-out, grown by its Padding) or allows (keep-in, as given)."""
+    bad = non_finite(zone)
+    if bad:
+        raise ZoneError(f"{bad} is not a finite number")
     poly = boundary_polygon(zone.Boundary, frame)
     if isinstance(zone, cmasi.KeepOutZone) and zone.Padding > 0:
         poly = grow(poly, float(zone.Padding))

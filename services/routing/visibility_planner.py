@@ -38,6 +38,8 @@ def vehicle_params(cfg: cmasi.EntityConfiguration, offset: float = 0.0) -> Vehic
     radius = 0.0
     if isinstance(cfg, cmasi.AirVehicleConfiguration):
         bank = math.radians(cfg.NominalFlightProfile.MaxBankAngle)
+        if not math.isfinite(bank):
+            return VehicleParams(v, math.inf)
         if math.tan(bank) > 0:
             radius = v * v / (G * math.tan(bank))
     return VehicleParams(v, max(0.0, radius + offset))
@@ -85,7 +87,16 @@ class RoutePlannerVisibilityService(Service):
             self.vehicles.pop(cfg.ID, None)
             return
         self.ground.discard(cfg.ID)
-        self.vehicles[cfg.ID] = vehicle_params(cfg, self.turn_offset)
+        params = vehicle_params(cfg, self.turn_offset)
+        if not (math.isfinite(params.speed) and math.isfinite(params.turn_radius)):
+            self.vehicles.pop(cfg.ID, None)
+            self.status(
+                cmasi.ServiceStatusType.Error,
+                self.TYPE_NAME,
+                f"EntityConfiguration {cfg.ID}: NominalSpeed or MaxBankAngle is not finite",
+            )
+            return
+        self.vehicles[cfg.ID] = params
 
     # -- requests -----------------------------------------------------------------------------
     def _on_request(self, req: route.RoutePlanRequest) -> None:

@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import ClassVar
 
+from services.geometry.finite import non_finite
 from services.messages import LmcpError, LmcpObject, cmasi, read_xml, route, uxtask, vehicles
 from services.service import SERVICE_TYPES, ConfigError, Service
 from services.tasks import implementation
@@ -96,7 +97,8 @@ class TaskService(TaskProgress, Service, abc.ABC):
         if not isinstance(self.task, self.TASK_TYPE):
             got = type(self.task).__name__ if self.task is not None else "nothing"
             raise ConfigError(f"{self.TYPE_NAME}: expected a {self.TASK_TYPE.__name__}, got {got}")
-        problem = self.check_task(self.task)
+        bad = non_finite(self.task)
+        problem = f"{bad} is not a finite number" if bad else self.check_task(self.task)
         if problem:
             raise ConfigError(f"{self.TASK_TYPE.__name__} {self.task.TaskID}: {problem}")
         if self.name == self.TYPE_NAME:

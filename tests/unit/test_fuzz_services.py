@@ -4,6 +4,8 @@ subscribes to never make an exception escape a handler, and the pipeline still p
 
 from __future__ import annotations
 
+import math
+import random
 from pathlib import Path
 
 import pytest
@@ -71,16 +73,46 @@ def _messages_for(service: Service) -> st.SearchStrategy[LmcpObject]:
     )
 
 
+HOSTILE_REALS = (math.nan, math.inf, -math.inf, 1e308, -1e308, 5e-324)
+
+
+def _poison(obj: LmcpObject, rnd: random.Random) -> LmcpObject:
+    """Replace about a third of the real fields, at every depth, by NaN, infinities or
+    extremes: values the XML and JSON readers accept, so the services must survive them."""
+    for spec in obj.LMCP_FIELDS:
+        value = getattr(obj, spec.name)
+        if spec.kind == "struct":
+            for item in value if spec.array else (value,):
+                if item is not None:
+                    _poison(item, rnd)
+        elif spec.type in ("real32", "real64"):
+            if spec.array:
+                setattr(obj, spec.name, [_hostile(v, rnd) for v in value])
+            else:
+                setattr(obj, spec.name, _hostile(value, rnd))
+    return obj
+
+
+def _hostile(value: float, rnd: random.Random) -> float:
+    return rnd.choice(HOSTILE_REALS) if rnd.random() < 0.35 else value
+
+
 def _faults(bus: Bus) -> str:
     return "\n".join(f"{f.service} on {f.what}: {f.error}\n{f.trace}" for f in bus.faults[:3])
 
 
-def _feed(bus: Bus, service: Service, examples: int) -> int:
-    """Send ``examples`` random messages to ``service``, running time on after each one."""
+def _feed(bus: Bus, service: Service, examples: int, hostile: bool = False) -> int:
+    """Send ``examples`` random messages to ``service``, running time on after each one;
+    ``hostile``: with NaN, infinite and extreme reals too."""
     seen = [0]
+    messages = _messages_for(service)
+    if hostile:
+        messages = st.tuples(messages, st.randoms(use_true_random=False)).map(
+            lambda pair: _poison(*pair)
+        )
 
     @_fuzz(examples)
-    @given(_messages_for(service))
+    @given(messages)
     def feed(msg: LmcpObject) -> None:
         seen[0] += 1
         bus.send(msg, to=service.name, sender="fuzz")
@@ -91,8 +123,9 @@ def _feed(bus: Bus, service: Service, examples: int) -> int:
     return seen[0]
 
 
+@pytest.mark.parametrize("hostile", [False, True], ids=["finite", "hostile-reals"])
 @pytest.mark.parametrize("cls", SERVICE_CLASSES, ids=lambda c: c.TYPE_NAME)
-def test_no_exception_escapes_a_service_fed_random_messages(cls: type[Service]):
+def test_no_exception_escapes_a_service_fed_random_messages(cls: type[Service], hostile: bool):
     bus = Bus(Clock())
     service = bus.add(_make(cls))
     assert bus.faults == [], _faults(bus)
@@ -102,7 +135,7 @@ def test_no_exception_escapes_a_service_fed_random_messages(cls: type[Service]):
     bus.run_until_idle()
     if not service._handlers:
         pytest.skip(f"{cls.TYPE_NAME} subscribes to nothing")
-    assert _feed(bus, service, EXAMPLES_PER_SERVICE) > 0
+    assert _feed(bus, service, EXAMPLES_PER_SERVICE, hostile) > 0
     assert bus.faults == [], _faults(bus)
 
 
@@ -116,7 +149,7 @@ def test_the_pipeline_survives_fuzzing_and_still_plans_05_assign_tasks():
     for name in list(bus.services):  # the cfg's services, the task services, ServiceManager
         service = bus.services.get(name)
         if service is not None and service._handlers:
-            fed += _feed(bus, service, EXAMPLES_PER_PIPELINE_SERVICE)
+            fed += _feed(bus, service, EXAMPLES_PER_PIPELINE_SERVICE, hostile=fed % 2 == 1)
     assert fed > 0
     # Garbage may have overwritten the world (zones, states, tasks): send it again, then ask.
     t0 = bus.clock.now_ms() + 1000
@@ -161,3 +194,57 @@ def test_the_fuzzer_notices_a_handler_that_crashes():
     service = bus.add(_Fragile())
     with pytest.raises(AssertionError, match="negative id"):
         _feed(bus, service, 200)
+
+
+def _statuses(bus: Bus) -> list[str]:
+    seen: list[str] = []
+    bus.observers.append(
+        lambda env: (
+            seen.extend(kv.Value for kv in env.msg.Info)
+            if isinstance(env.msg, cmasi.ServiceStatus)
+            else None
+        )
+    )
+    return seen
+
+
+def test_found_by_fuzzing_infinite_bank_angle_is_refused_with_a_status():
+    bus = Bus(Clock())
+    seen = _statuses(bus)
+    planner = bus.add(_make(SERVICE_TYPES["RoutePlannerVisibilityService"]))
+    cfg = cmasi.AirVehicleConfiguration(
+        ID=9,
+        NominalSpeed=20.0,
+        NominalFlightProfile=cmasi.FlightProfile(MaxBankAngle=math.inf),
+    )
+    bus.send(cfg, to=planner.name, sender="test")
+    bus.run_until_idle()
+    assert bus.faults == []
+    assert 9 not in planner.vehicles
+    assert any("not finite" in text for text in seen)
+
+
+def test_found_by_fuzzing_nan_zone_boundary_is_a_zone_error():
+    bus = Bus(Clock())
+    seen = _statuses(bus)
+    planner = bus.add(_make(SERVICE_TYPES["RoutePlannerVisibilityService"]))
+    corners = [(0.0, 0.0), (0.0, 0.01), (math.nan, 0.01)]
+    boundary = cmasi.Polygon(
+        BoundaryPoints=[cmasi.Location3D(Latitude=a, Longitude=b) for a, b in corners]
+    )
+    bus.send(cmasi.KeepOutZone(ZoneID=5, Boundary=boundary), to=planner.name, sender="test")
+    bus.run_until_idle()
+    assert bus.faults == []
+    assert any("Boundary.BoundaryPoints[2].Latitude is not a finite number" in t for t in seen)
+
+
+def test_found_by_fuzzing_nan_task_geometry_fails_service_creation_cleanly():
+    bus = Bus(Clock())
+    seen = _statuses(bus)
+    manager = bus.add(_make(SERVICE_TYPES["TaskManagerService"]))
+    area = cmasi.Circle(CenterPoint=cmasi.Location3D(Latitude=1.0, Longitude=2.0), Radius=math.inf)
+    bus.send(cmasi.AreaSearchTask(TaskID=4, SearchArea=area), to=manager.name, sender="test")
+    bus.run_until_idle()
+    assert bus.faults == []
+    assert not any(isinstance(s, TaskService) for s in bus.services.values())
+    assert any("SearchArea.Radius is not a finite number" in t for t in seen)
