@@ -11,6 +11,11 @@ telemetry (sender ``gcs``) are inputs; what the planning services said is regene
 put on the bus again at their ``t_ms`` on a manual clock, in log order, with their sender and
 address. The local frame is centred, as ``load_scenario`` does, on the scenario's messages (the
 ``SendMessagesService`` lines, or every input if there are none).
+
+The services are deterministic except for one knob: the assignment's ``TimeBudget_ms`` cuts its
+search by wall time, so a plan that hit the budget (``"Optimal": false`` in the plan JSON) may be
+bettered or missed on a replay run at another speed. For exact replays of large problems, plan
+with ``TimeBudget_ms="0"`` and a ``NumberNodesMaximum`` bound.
 """
 
 from __future__ import annotations

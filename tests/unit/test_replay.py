@@ -12,21 +12,63 @@ import pytest
 
 from gcs.cli import main
 from gcs.replay import LogLine, is_input, read_log
-from services.messages import cmasi
+from services.messages import cmasi, write_xml
 
 CFG = Path("/work/shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg.xml")
 
 
-@pytest.fixture(scope="module")
-def planned(tmp_path_factory) -> tuple[Path, list[dict]]:
-    """05_AssignTasks planned with --log: the log file and the plan's AutomationResponses."""
-    log = tmp_path_factory.mktemp("replay") / "bus.jsonl"
+MESSAGES = CFG.parent / "MessagesToSend"
+
+
+def _plan(cfg: Path, log: Path, optimal: bool = False) -> list[dict]:
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        assert main(["plan", str(CFG), "--json", "--log", str(log)]) == 0
-    responses = json.loads(buf.getvalue())["AutomationResponses"]
+        assert main(["plan", str(cfg), "--json", "--log", str(log)]) == 0
+    plan = json.loads(buf.getvalue())
+    responses = plan["AutomationResponses"]
     assert responses and all(r["MissionCommandList"] for r in responses)
-    return log, responses
+    if optimal:  # proven optimal: the wall-time budget did not cut the search
+        assert all(a["Optimal"] for a in plan["Assignment"]), plan["Assignment"]
+    return responses
+
+
+@pytest.fixture(scope="module")
+def deterministic_cfg(tmp_path_factory) -> Path:
+    """05_AssignTasks with a node-limited assignment instead of its wall-time budget: a search
+    cut off by wall time can end differently on a busier machine, one cut off by nodes cannot."""
+    root = tmp_path_factory.mktemp("cfg")
+    (root / "MessagesToSend").symlink_to(MESSAGES, target_is_directory=True)
+    run_dir = root / "run"
+    run_dir.mkdir()
+    text = CFG.read_text().replace(
+        'NumberNodesMaximum="0"', 'NumberNodesMaximum="3000" TimeBudget_ms="0"'
+    )
+    assert 'TimeBudget_ms="0"' in text
+    cfg = run_dir / "cfg.xml"
+    cfg.write_text(text)
+    return cfg
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory, deterministic_cfg) -> tuple[Path, list[dict]]:
+    """The deterministic 05_AssignTasks planned with --log: the log and its responses."""
+    log = tmp_path_factory.mktemp("replay") / "bus.jsonl"
+    return log, _plan(deterministic_cfg, log)
+
+
+@pytest.fixture(scope="module")
+def planned_folder(tmp_path_factory) -> tuple[Path, list[dict]]:
+    """A message folder (so the default pipeline) of 05's messages with a small request, point
+    searches 1 and 2 for vehicles 1 and 2, which the assignment proves optimal at once."""
+    folder = tmp_path_factory.mktemp("folder")
+    for f in sorted(MESSAGES.glob("*.xml")):
+        if not f.name.startswith("AutomationRequest"):
+            (folder / f.name).write_bytes(f.read_bytes())
+    (folder / "AutomationRequest_Small.xml").write_text(
+        write_xml(cmasi.AutomationRequest(EntityList=[1, 2], TaskList=[1, 2], OperatingRegion=10))
+    )
+    log = tmp_path_factory.mktemp("replay") / "folder.jsonl"
+    return log, _plan(folder, log, optimal=True)
 
 
 def _replay_json(capsys, *argv: str) -> tuple[int, dict]:
@@ -34,27 +76,36 @@ def _replay_json(capsys, *argv: str) -> tuple[int, dict]:
     return code, json.loads(capsys.readouterr().out)
 
 
-@pytest.mark.parametrize("with_cfg", [False, True], ids=["default-pipeline", "scenario-cfg"])
-def test_replay_reproduces_the_automation_responses(planned, capsys, with_cfg):
+def test_replay_with_the_scenario_cfg_reproduces_the_automation_responses(
+    planned, deterministic_cfg, capsys
+):
     log, responses = planned
-    argv = [str(log)] + (["--scenario", str(CFG)] if with_cfg else [])
-    code, out = _replay_json(capsys, *argv)
+    code, out = _replay_json(capsys, str(log), "--scenario", str(deterministic_cfg))
     assert code == 0
     assert out["Reproduced"] is True
     assert out["AutomationResponses"] == responses
     assert out["LoggedAutomationResponses"] == responses
 
 
-def test_replay_text_output(planned, capsys):
-    log, _ = planned
+def test_replay_on_the_default_pipeline_reproduces_a_folder_plan(planned_folder, capsys):
+    log, responses = planned_folder
+    code, out = _replay_json(capsys, str(log))
+    assert code == 0
+    assert out["Reproduced"] is True
+    assert out["AutomationResponses"] == responses
+    assert out["LoggedAutomationResponses"] == responses
+
+
+def test_replay_text_output(planned_folder, capsys):
+    log, _ = planned_folder
     assert main(["replay", str(log)]) == 0
     text = capsys.readouterr().out
     assert "missions for vehicles" in text and "reproduce the log's" in text
 
 
-def test_a_changed_input_is_reported_as_not_reproduced(planned, tmp_path, capsys):
+def test_a_changed_input_is_reported_as_not_reproduced(planned_folder, tmp_path, capsys):
     """Drop vehicle 2's state from the inputs: the request is no longer plannable as logged."""
-    log, responses = planned
+    log, responses = planned_folder
     kept = []
     for raw in log.read_text().splitlines():
         line = json.loads(raw)
