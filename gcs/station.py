@@ -9,6 +9,7 @@ an AirVehicleState, which is what makes the tasks go Active and Completed.
 from __future__ import annotations
 
 import asyncio
+import copy
 import math
 import sys
 import time
@@ -28,6 +29,17 @@ from services.scenario import Scenario
 WPM = "WaypointPlanManagerService"
 TELEMETRY_WALL_HZ = 40.0  # samples per wall second per vehicle the station asks for at most
 DEFAULT_INTERVAL_S = 0.25  # the sim's own GLOBAL_POSITION_INT interval
+
+
+class _Done:
+    """Stands in for a finished upload task."""
+
+    @staticmethod
+    def done() -> bool:
+        return True
+
+
+_DONE = _Done()
 
 
 def _quiet_mavsdk(level: int, message: str, file: str, line: int) -> bool:
@@ -93,6 +105,11 @@ class Station:
         self._pending: dict[int, cmasi.MissionCommand] = {}
         self._uploading: dict[int, asyncio.Task] = {}
         self._samples = 0
+        self._flying: dict[int, cmasi.MissionCommand] = {}  # the command each vehicle flies
+        self._last_wp: dict[int, int] = {}  # the last CurrentWaypoint each vehicle reported
+        self._time_offset: dict[int, int] = {}  # ms added to a restarted vehicle's clock
+        self._last_time: dict[int, int] = {}
+        self.resumed: list[tuple[int, int, int]] = []  # (vehicle, CommandID, from waypoint)
         self.bus.observers.append(self._see)
         if viz is not None:
             frame = scenario.context.frame
@@ -179,6 +196,7 @@ class Station:
                 self._event(f"upload to vehicle {vid} failed: {exc}", "ERROR")
                 continue
             self._fenced[vid] = region
+            self._flying[vid] = cmd
             self.vehicles.setdefault(vid, VehicleRecord(vid)).uploads.append(report)
             what = "replaced" if report.replaced else "uploaded"
             self._event(
@@ -188,7 +206,48 @@ class Station:
             )
 
     # -- the MAVLink side -------------------------------------------------------------------
+    def _vehicle_time(self, state: cmasi.AirVehicleState) -> None:
+        """A restarted vehicle's clock starts again at 0: keep its states' Time going on from
+        where they were (the tasks compare the times of a vehicle's states)."""
+        vid = state.ID
+        last = self._last_time.get(vid)
+        raw = state.Time
+        if last is not None and raw + self._time_offset.get(vid, 0) < last - 1000:
+            self._time_offset[vid] = last - raw
+        state.Time = raw + self._time_offset.get(vid, 0)
+        self._last_time[vid] = state.Time
+
+    def _resume_if_lost(self, state: cmasi.AirVehicleState) -> None:
+        """A vehicle that reports no mission (or another one) after flying ours lost it, e.g. it
+        restarted: upload its MissionCommand again from the last waypoint it was flying to,
+        with the fence, and start it."""
+        vid = state.ID
+        if state.CurrentWaypoint:
+            self._last_wp[vid] = state.CurrentWaypoint
+        link = self.fleet.vehicles.get(vid) if self.fleet is not None else None
+        cmd = self._flying.get(vid)
+        if link is None or cmd is None or not link.assembler.mission_lost:
+            return
+        if vid in self._pending or not self._uploading.get(vid, _DONE).done():
+            return
+        link.assembler.mission_lost = False
+        numbers = {w.Number for w in cmd.WaypointList}
+        first = self._last_wp.get(vid, cmd.FirstWaypoint)
+        first = first if first in numbers else cmd.FirstWaypoint
+        rest = copy.copy(cmd)
+        rest.FirstWaypoint = first
+        self._fenced.pop(vid, None)  # the fence went with the mission
+        self.resumed.append((vid, cmd.CommandID, first))
+        self._event(
+            f"vehicle {vid} reports no mission (restarted?): resuming mission "
+            f"{cmd.CommandID} from waypoint {first}",
+            "WARN",
+        )
+        self._queue(rest)
+
     def _state(self, state: cmasi.AirVehicleState) -> None:
+        self._vehicle_time(state)
+        self._resume_if_lost(state)
         if state.Time > self.clock.now_ms():
             # scenario time is the vehicles' time: never behind the newest sample
             self.clock.set_now(state.Time)

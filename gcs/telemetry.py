@@ -100,6 +100,8 @@ class TelemetryAssembler:
         self._mission_seq: int | None = None
         self._mission_state = 0
         self._mission_ok = False
+        self._mission_confirmed = False  # MISSION_CURRENT has spoken of our mission
+        self.mission_lost = False  # ...and since then the vehicle reports no (or another) list
         self._shown: tuple[int, list[int]] = (0, [])
         self._position: dict = {}
         self.last_time_ms = 0
@@ -110,6 +112,8 @@ class TelemetryAssembler:
         self.progress = MissionProgress(total=len(mission.items))
         self._mission_seq = None
         self._mission_ok = False
+        self._mission_confirmed = False
+        self.mission_lost = False
 
     @property
     def mode(self) -> cmasi.NavigationMode:
@@ -159,6 +163,10 @@ class TelemetryAssembler:
         self._mission_seq = int(fields.get("seq", 0))
         self._mission_state = int(fields.get("mission_state", 0))
         self._mission_ok = self._mission_known(fields)
+        if self._mission_ok:
+            self._mission_confirmed = True
+        elif self._mission_confirmed and not self.progress.finished:
+            self.mission_lost = True  # e.g. the vehicle restarted mid-mission
         if self.mission is None or not self._mission_ok:
             return
         total = len(self.mission.items)

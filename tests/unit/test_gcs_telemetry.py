@@ -173,3 +173,20 @@ def test_a_new_current_waypoint_gives_a_state_at_once():
     later = a.feed("MISSION_CURRENT", {"seq": 4, "total": total, "mission_state": 3})
     assert later is not None and later.CurrentWaypoint == a.mission.waypoint_of_seq[4]
     assert later.Time == 5000  # the position it carries is the last sample's
+
+
+def test_a_mission_the_vehicle_no_longer_reports_is_flagged_lost_once_it_was_flown():
+    m = mission_items(command())
+    a = TelemetryAssembler(2)
+    a.set_mission(m)
+    a.feed("MISSION_CURRENT", dict(seq=0, total=0, mission_state=1))  # stale, before the upload
+    assert not a.mission_lost
+    a.feed("MISSION_CURRENT", dict(seq=2, total=5, mission_state=3))
+    assert not a.mission_lost
+    a.feed("MISSION_CURRENT", dict(seq=0, total=0, mission_state=1))  # restarted: no mission
+    assert a.mission_lost and fed(a, 1).CurrentWaypoint == 0
+    a.set_mission(m)  # the gcs uploads again
+    assert not a.mission_lost
+    a.feed("MISSION_CURRENT", dict(seq=5, total=5, mission_state=5))
+    a.feed("MISSION_CURRENT", dict(seq=0, total=0, mission_state=1))
+    assert not a.mission_lost  # a finished mission is not lost
