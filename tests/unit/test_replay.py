@@ -170,3 +170,19 @@ def test_read_log_keeps_line_numbers(planned):
     lines = read_log(log)
     assert [x.number for x in lines] == list(range(1, len(lines) + 1))
     assert lines[0].sender == "SendMessagesService"
+
+
+def test_gcs_telemetry_lines_are_inputs_too(planned_folder, tmp_path, capsys):
+    """A flight log's vehicle states come from the gcs, not the scenario: still replayed."""
+    log, responses = planned_folder
+    out_lines = []
+    for raw in log.read_text().splitlines():
+        line = json.loads(raw)
+        if line["msg"]["LmcpType"] == "afrl.cmasi.AirVehicleState":
+            line["from"] = "gcs"
+        out_lines.append(json.dumps(line))
+    flown = tmp_path / "flown.jsonl"
+    flown.write_text("\n".join(out_lines) + "\n")
+    assert sum(1 for x in read_log(flown) if x.sender == "gcs") == 2
+    code, out = _replay_json(capsys, str(flown))
+    assert code == 0 and out["AutomationResponses"] == responses
