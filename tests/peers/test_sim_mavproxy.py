@@ -16,6 +16,7 @@ import pytest
 
 import vehicles
 from sim.geo import LocalFrame
+from sim.params import default_params
 from sim.runner import SimProcess
 
 MAVPROXY = Path(sys.executable).with_name("mavproxy.py")
@@ -87,7 +88,10 @@ def test_mavproxy_loads_lists_arms_and_flies_the_mission(tmp_path):
     try:
         with SimProcess([spec], gcs_port=port, speedup=30.0) as sim:
             console.expect("Detected vehicle 9:1", 20)
-            console.expect("Received 14 parameters", 20)  # the parameter fetch completes
+            # the parameter fetch completes
+            console.expect(
+                f"Received {len(default_params(1, 20, 15, 30, 30, 100, 1))} parameters", 20
+            )
             console.send(f"wp load {wpfile}")
             # MAVProxy does not always echo the ACK; the vehicle's statustext and the
             # download below show that the upload was accepted either way

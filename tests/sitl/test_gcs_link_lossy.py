@@ -1,6 +1,6 @@
 """Lossy links: the seeded impairment proxy (tests/udp_impairment.py) between the gcs and the sim.
-Mission and fence uploads complete at 30 % loss each way, and the demo scenario is flown to all
-tasks complete at 20 % loss each way."""
+Mission and fence uploads complete at 30 % loss each way, and 05_AssignTasks is flown to all
+tasks complete at 20 % loss each way (250x: ~45 s wall)."""
 
 from __future__ import annotations
 
@@ -17,10 +17,11 @@ from gcs.scenario_vehicles import sim_specs
 from gcs.station import Station
 from services.scenario import load_scenario
 from sim.runner import SimProcess
-from tests.conftest import ROOT
+from tests.conftest import SCENARIOS
 from tests.udp_impairment import Impairment, ImpairmentProxy
 
-DEMO = ROOT / "gcs/demo/cfg_Demo.xml"
+ASSIGN = SCENARIOS / "openuxas/05_AssignTasks/AssignTasks_cfg.xml"
+SPEEDUP = 250.0
 
 
 def _pump(loss: float, seed: int, n: int = 2000) -> tuple[int, int, int]:
@@ -96,18 +97,19 @@ def test_mission_and_fence_uploads_complete_at_30_percent_loss_each_way():
     print("uploads at 30 % loss:", [f"{r.seconds:.1f} s" for r in reports])
 
 
-@pytest.mark.timeout(150)
-def test_demo_flown_to_all_tasks_complete_at_20_percent_loss_each_way():
-    scenario = load_scenario(DEMO)
+@pytest.mark.timeout(180)
+def test_assign_tasks_flown_to_all_tasks_complete_at_20_percent_loss_each_way():
+    scenario = load_scenario(ASSIGN)
     p, p2 = free_port(), free_port()
     lossy = Impairment(drop=0.2, duplicate=0.02, reorder=0.02)
-    station = Station(scenario, speedup=60.0, say=lambda _t: None)
+    station = Station(scenario, speedup=SPEEDUP, say=lambda _t: None)
     with (
-        ImpairmentProxy(p, p2, down=lossy, up=lossy, seed=11, max_seconds=140) as proxy,
-        SimProcess(sim_specs(scenario), gcs_port=p, speedup=60.0),
+        ImpairmentProxy(p, p2, down=lossy, up=lossy, seed=11, max_seconds=170) as proxy,
+        SimProcess(sim_specs(scenario), gcs_port=p, speedup=SPEEDUP),
     ):
         ok = asyncio.run(station.fly([f"udpin://127.0.0.1:{p2}"], timeout_s=120))
     prog = station.progress
     assert ok and prog.assigned and set(prog.assigned) <= set(prog.completed), station.errors
+    assert len(prog.completed) == 5
     assert station.errors == [] or all("refused payload" in e for e in station.errors)
     assert proxy.stats.down.dropped > 1000 and proxy.stats.up.dropped > 10
