@@ -140,8 +140,14 @@ def _root_tag(path: Path) -> str | None:
     try:
         for _, el in ET.iterparse(path, events=("start",)):
             return el.tag
-    except (ET.ParseError, OSError):
+    except OSError:
         return None
+    except (ET.ParseError, LookupError, ValueError):
+        # e.g. an unknown or wrong declared encoding: read it as the loaders do, as UTF-8 text
+        try:
+            return _parse(path).tag
+        except ScenarioError:
+            return None
     return None
 
 

@@ -120,3 +120,20 @@ def test_the_fuzz_ran_its_cases():
     if CASES["read_xml"] == 0:
         pytest.skip("run together with the fuzz tests above")
     assert CASES["read_xml"] >= 1000 and CASES["load_scenario"] >= 200
+
+
+@pytest.mark.parametrize("encoding", ["TTF-8", "UTF-16", "no-such-codec"])
+def test_found_by_fuzzing_a_cfg_with_a_bad_declared_encoding_loads_as_utf8(
+    tmp_path: Path, encoding: str
+):
+    """A flipped byte in the XML declaration made the cfg sniffer raise LookupError."""
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (tmp_path / "MessagesToSend").symlink_to(CFG.parent / "MessagesToSend")
+    cfg = run_dir / "cfg.xml"
+    cfg.write_bytes(
+        CFG.read_bytes().replace(b'encoding="UTF-8"', f'encoding="{encoding}"'.encode())
+    )
+    assert f'encoding="{encoding}"'.encode() in cfg.read_bytes()
+    scenario = load_scenario(cfg)
+    assert scenario.kind == "cfg" and len(scenario.messages) == 15
