@@ -93,7 +93,7 @@ def test_mission_and_fence_uploads_complete_at_30_percent_loss_each_way():
     assert [r.items for r in reports] == [items] and items == 9
     assert all(r.fence_items == 5 for r in reports) and zones_loaded == 2
     assert stats.down.dropped > 0 and stats.up.dropped > 0
-    assert 0.25 < stats.up.dropped / stats.up.received < 0.35
+    assert 0.25 < stats.down.dropped / stats.down.received < 0.35  # thousands: near 30 %
     print("uploads at 30 % loss:", [f"{r.seconds:.1f} s" for r in reports])
 
 
