@@ -197,40 +197,14 @@ class MissionServer:
             self._ack(src, mtype, "MAV_MISSION_INVALID_SEQUENCE")
             return
         i = items[msg.seq]
-        if msg.get_type() == "MISSION_REQUEST_INT":
-            out = self._m.mission_item_int_encode(
-                *src,
-                i.seq,
-                i.frame,
-                i.command,
-                i.current,
-                i.autocontinue,
-                i.param1,
-                i.param2,
-                i.param3,
-                i.param4,
-                i.x,
-                i.y,
-                i.z,
-                mtype,
-            )
-        else:
-            out = self._m.mission_item_encode(
-                *src,
-                i.seq,
-                i.frame,
-                i.command,
-                i.current,
-                i.autocontinue,
-                i.param1,
-                i.param2,
-                i.param3,
-                i.param4,
-                i.x * 1e-7,
-                i.y * 1e-7,
-                i.z,
-                mtype,
-            )
+        # MISSION_ITEM_INT carries degE7 integers; the legacy MISSION_ITEM, degrees
+        is_int = msg.get_type() == "MISSION_REQUEST_INT"
+        encode = self._m.mission_item_int_encode if is_int else self._m.mission_item_encode
+        x, y = (i.x, i.y) if is_int else (i.x * 1e-7, i.y * 1e-7)
+        out = encode(
+            *src, i.seq, i.frame, i.command, i.current, i.autocontinue,
+            i.param1, i.param2, i.param3, i.param4, x, y, i.z, mtype,
+        )  # fmt: skip
         self._send(out)
 
     def _on_clear(self, msg, now: float) -> None:

@@ -9,6 +9,7 @@ from services.clock import Clock
 from services.context import ScenarioContext
 from services.geometry.frame import LocalFrame
 from services.messages import cmasi, route, uxtask
+from services.routing.plan_answers import answer
 from services.service import Service
 
 LAT0, LON0 = 45.0, -120.0
@@ -47,15 +48,7 @@ class FakePlanner(Service):
                 for loc in (leg.StartLocation, leg.EndLocation):
                     wps.append(cmasi.Waypoint(Latitude=loc.Latitude, Longitude=loc.Longitude))
             plans.append(route.RoutePlan(RouteID=leg.RouteID, Waypoints=wps, RouteCost=cost))
-        self.reply(
-            route.RoutePlanResponse(
-                ResponseID=req.RequestID,
-                AssociatedTaskID=req.AssociatedTaskID,
-                VehicleID=req.VehicleID,
-                OperatingRegion=req.OperatingRegion,
-                RouteResponses=plans,
-            )
-        )
+        answer(self, req, plans)
 
 
 class Recorder(Service):
@@ -159,6 +152,33 @@ def unique_request(rid: int, tasks: list[int], entities: list[int], region: int 
             EntityList=entities, TaskList=tasks, OperatingRegion=region
         ),
     )
+
+
+def start_task(cls, task, configs, extra=(), options=None, before=()):
+    """A bus with the fake planner, the configurations published (the planner learns the
+    speeds), and the task service seeded with them as CreateNewService bundles them; services
+    built from ``before`` (given the context) join the bus first."""
+    bus, ctx, planner, rec = make_bus()
+    for make in before:
+        bus.add(make(ctx))
+    for c in configs:
+        bus.publish(c)
+    bus.run_until_idle()
+    svc = cls(ctx, task=task)
+    svc.configure()
+    svc.task_options.update(options or {})
+    svc.seed([*configs, *extra])
+    bus.add(svc)
+    bus.run_until_idle()
+    return bus, svc, planner, rec
+
+
+def plan_options(bus: Bus, rec, task_id: int, entities=(1, 2), region: int = 0, rid: int = 1):
+    """Ask for the task's options with a UniqueAutomationRequest; its one TaskPlanOptions."""
+    bus.publish(unique_request(rid, [task_id], list(entities), region))
+    bus.run_until_idle()
+    (tpo,) = rec.of(uxtask.TaskPlanOptions)
+    return tpo
 
 
 def implementation_request(

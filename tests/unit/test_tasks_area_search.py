@@ -16,9 +16,9 @@ from tests.unit.tasks_support import (
     fly_plan,
     implementation_request,
     loc,
-    make_bus,
     ne,
-    unique_request,
+    plan_options,
+    start_task,
     vehicle_state,
 )
 
@@ -40,24 +40,13 @@ def area_task(area=None, wedges=()):
 
 def setup(task, configs=None, extra=()):
     configs = configs or (air_vehicle(1), air_vehicle(2))
-    bus, ctx, planner, rec = make_bus()
-    bus.add(SensorManagerService(ctx))
-    for c in configs:
-        bus.publish(c)
-    bus.run_until_idle()
-    svc = CmasiAreaSearchTaskService(ctx, task=task)
-    svc.configure()
-    svc.seed([*configs, *extra])
-    bus.add(svc)
-    bus.run_until_idle()
-    return bus, svc, planner, rec
+    return start_task(
+        CmasiAreaSearchTaskService, task, configs, extra, before=[SensorManagerService]
+    )
 
 
 def options(bus, rec, entities=(1, 2), region=0):
-    bus.publish(unique_request(1, [5], list(entities), region))
-    bus.run_until_idle()
-    (tpo,) = rec.of(uxtask.TaskPlanOptions)
-    return tpo
+    return plan_options(bus, rec, 5, entities, region)
 
 
 def test_lanes_by_hand():

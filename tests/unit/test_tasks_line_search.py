@@ -10,11 +10,11 @@ from tests.unit.tasks_support import (
     fly_plan,
     implementation_request,
     loc,
-    make_bus,
     ne,
-    unique_request,
+    start_task,
     vehicle_state,
 )
+from tests.unit.tasks_support import plan_options as request_options
 
 D = 500.0 / 3**0.5  # 60° down from 500 m: 288.7 m from the line
 S = D * 0.5**0.5  # 45° off the travel direction: 204.1 m to the side and behind
@@ -28,24 +28,11 @@ def line_task(points=((1000.0, 0.0), (1000.0, 2000.0)), wedges=()):
 
 def setup(task, configs=None, extra=(), options=None):
     configs = configs or (air_vehicle(1), air_vehicle(2, speed=30.0))
-    bus, ctx, planner, rec = make_bus()
-    for c in configs:
-        bus.publish(c)
-    bus.run_until_idle()
-    svc = CmasiLineSearchTaskService(ctx, task=task)
-    svc.configure()
-    svc.task_options.update(options or {})
-    svc.seed([*configs, *extra])
-    bus.add(svc)
-    bus.run_until_idle()
-    return bus, svc, planner, rec
+    return start_task(CmasiLineSearchTaskService, task, configs, extra, options)
 
 
 def plan_options(bus, rec, entities=(1, 2), region=0):
-    bus.publish(unique_request(1, [3], list(entities), region))
-    bus.run_until_idle()
-    (tpo,) = rec.of(uxtask.TaskPlanOptions)
-    return tpo
+    return request_options(bus, rec, 3, entities, region)
 
 
 def test_offset_puts_the_vehicle_behind_and_left_of_a_45_degree_look():

@@ -11,27 +11,17 @@ from tests.unit.tasks_support import (
     fly_plan,
     implementation_request,
     loc,
-    make_bus,
     ne,
-    unique_request,
+    plan_options,
+    start_task,
     vehicle_state,
 )
 
 
 def setup(cls, task, configs=None):
     configs = configs or (air_vehicle(1), air_vehicle(2, payloads=[]))
-    bus, ctx, planner, rec = make_bus()
-    for c in configs:
-        bus.publish(c)
-    bus.run_until_idle()
-    svc = cls(ctx, task=task)
-    svc.configure()
-    svc.seed(list(configs))
-    bus.add(svc)
-    bus.publish(unique_request(1, [task.TaskID], [1, 2]))
-    bus.run_until_idle()
-    (tpo,) = rec.of(uxtask.TaskPlanOptions)
-    return bus, svc, planner, rec, tpo
+    bus, svc, planner, rec = start_task(cls, task, configs)
+    return bus, svc, planner, rec, plan_options(bus, rec, task.TaskID)
 
 
 def loiter_task(duration=60000):

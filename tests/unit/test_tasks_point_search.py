@@ -13,8 +13,9 @@ from tests.unit.tasks_support import (
     fly_plan,
     implementation_request,
     loc,
-    make_bus,
     ne,
+    plan_options,
+    start_task,
     unique_request,
     vehicle_state,
 )
@@ -34,23 +35,11 @@ def point_task(standoff=0.0, wedges=(), eligible=()):
 
 def setup(task, configs=None):
     configs = configs or (air_vehicle(1), air_vehicle(2))
-    bus, ctx, planner, rec = make_bus()
-    for c in configs:
-        bus.publish(c)  # the planner learns the speeds
-    bus.run_until_idle()
-    svc = CmasiPointSearchTaskService(ctx, task=task)
-    svc.configure()
-    svc.seed(list(configs))  # as CreateNewService bundles them
-    bus.add(svc)
-    bus.run_until_idle()
-    return bus, svc, planner, rec
+    return start_task(CmasiPointSearchTaskService, task, configs)
 
 
 def options_of(bus, rec, entities=(1, 2), rid=1):
-    bus.publish(unique_request(rid, [7], list(entities)))
-    bus.run_until_idle()
-    (tpo,) = rec.of(uxtask.TaskPlanOptions)
-    return tpo
+    return plan_options(bus, rec, 7, entities, rid=rid)
 
 
 def test_sixteen_headings_without_standoff():
