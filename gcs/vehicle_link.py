@@ -32,6 +32,7 @@ MODE_WAIT_S = 2.0
 # A lossy link times a transfer or a command out now and then; these are tried again (a refusal
 # is not). A good link never gets past the first attempt, so this costs it nothing.
 ATTEMPTS = 8
+BUSY_BACKOFF_S = 0.5
 TRANSIENT = ("TIMEOUT", "TRANSFER_CANCELLED", "BUSY", "no answer within", "CONNECTION_ERROR")
 
 
@@ -188,6 +189,8 @@ class VehicleLink:
                     raise
                 self.retries += 1
                 log.info("%s: %s, attempt %d of %d", self.name, e, attempt + 1, attempts)
+                if "BUSY" in str(e):  # mavsdk still winds the timed-out transfer down: let it
+                    await asyncio.sleep(BUSY_BACKOFF_S * attempt)
         raise AssertionError("unreachable")
 
     async def fly(

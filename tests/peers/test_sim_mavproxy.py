@@ -105,9 +105,16 @@ def test_mavproxy_loads_lists_arms_and_flies_the_mission(tmp_path):
                 except AssertionError:
                     if attempt == 2:
                         raise
-            console.send("wp list")
-            console.expect("Saved 3 waypoints", 15)
-            listed = [ln for ln in console.lines if ln.startswith("16 6 ")]
+            for attempt in range(3):  # MAVProxy's download can stall under load: ask again
+                console.send("wp list")
+                try:
+                    console.expect("Saved 3 waypoints", 10)
+                    break
+                except AssertionError:
+                    if attempt == 2:
+                        raise
+            # the three uploaded waypoints read back (MAVProxy prints each download it does)
+            listed = {ln for ln in console.lines if ln.startswith("16 6 ")}
             assert len(listed) == 3
             console.send("arm throttle")
             console.expect("COMPONENT_ARM_DISARM: ACCEPTED", 10)
