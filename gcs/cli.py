@@ -115,6 +115,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
     import vehicles
     from gcs.scenario_vehicles import sim_specs
     from sim.runner import serve
+    from vehicles.signing import read_key
 
     if (args.scenario is None) == (not args.vehicle):
         raise CliError("give either a SCENARIO or --vehicle FILE…, not both or neither")
@@ -122,7 +123,8 @@ def cmd_sim(args: argparse.Namespace) -> int:
         specs = [vehicles.load(f) for f in args.vehicle]
     else:
         specs = sim_specs(load_scenario(args.scenario))
-    return serve(specs, args.port, args.speedup, args.duration, prog="gcs sim")
+    key = None if args.signing_key is None else read_key(args.signing_key)
+    return serve(specs, args.port, args.speedup, args.duration, prog="gcs sim", signing_key=key)
 
 
 def _fly_cmd(name: str):
@@ -136,6 +138,15 @@ def _fly_cmd(name: str):
         return getattr(fly_command, name)(args)
 
     return run
+
+
+def _signing_option(p: argparse.ArgumentParser, what: str) -> None:
+    p.add_argument(
+        "--signing-key",
+        metavar="FILE",
+        help=f"MAVLink 2 signing: {what} (FILE: 64 hex digits, or a passphrase hashed with "
+        "SHA-256 as MAVProxy's `signing setup` and QGroundControl do)",
+    )
 
 
 def _flight_options(p: argparse.ArgumentParser) -> None:
@@ -153,6 +164,7 @@ def _flight_options(p: argparse.ArgumentParser) -> None:
         default=900.0,
         help="give up after this many wall seconds (default 900)",
     )
+    _signing_option(p, "sign every message sent and ignore vehicles' messages not signed with it")
 
 
 def make_parser() -> argparse.ArgumentParser:
@@ -223,6 +235,7 @@ def make_parser() -> argparse.ArgumentParser:
         default=None,
         help="stop after this many sim seconds (default: until Ctrl-C)",
     )
+    _signing_option(p=s, what="the aircraft sign everything and obey only messages signed with it")
     s.set_defaults(func=cmd_sim)
 
     c = sub.add_parser("connect", help="fly a scenario with external MAVLink vehicles")

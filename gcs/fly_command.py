@@ -13,6 +13,7 @@ from gcs.scenario_vehicles import sim_specs
 from gcs.station import Station, min_clearance_m
 from services.messages import cmasi
 from services.scenario import Scenario, load_scenario
+from vehicles.signing import read_key
 
 DEMO = Path(__file__).resolve().parent / "demo" / "cfg_Demo.xml"
 DEMO_SPEEDUP = 10.0  # the demo's ~10 min of flight in about a minute
@@ -102,8 +103,10 @@ def fly_scenario(
     serve: bool = False,
     urls: list[str] | None = None,
     quiet: bool = False,
+    signing_key: bytes | None = None,
 ) -> tuple[Station, bool]:
-    """Fly a scenario: with simulated aircraft (``urls`` None) or against external vehicles."""
+    """Fly a scenario: with simulated aircraft (``urls`` None) or against external vehicles;
+    with ``signing_key`` every MAVLink message both ways is signed (the sims' too)."""
     from sim.runner import SimProcess
 
     log = open(log_path, "w", encoding="utf-8") if log_path else None  # noqa: SIM115
@@ -112,12 +115,13 @@ def fly_scenario(
     try:
         station = Station(scenario, speedup=speedup, log=log, viz=viz, say=say)
         if urls is not None:
-            ok = asyncio.run(station.fly(urls, timeout_s))
+            ok = asyncio.run(station.fly(urls, timeout_s, signing_key=signing_key))
         else:
             port = free_udp_port()
             specs = sim_specs(scenario)
-            with SimProcess(specs, gcs_port=port, speedup=speedup):
-                ok = asyncio.run(station.fly([f"udpin://127.0.0.1:{port}"], timeout_s))
+            url = f"udpin://127.0.0.1:{port}"
+            with SimProcess(specs, gcs_port=port, speedup=speedup, signing_key=signing_key):
+                ok = asyncio.run(station.fly([url], timeout_s, signing_key=signing_key))
     finally:
         if log is not None:
             log.close()
@@ -137,6 +141,12 @@ def report(station: Station, ok: bool, as_json: bool) -> int:
     return 0 if ok else 1
 
 
+def signing_key_of(args) -> bytes | None:
+    """The key of ``--signing-key FILE``, read before anything starts (SigningKeyError)."""
+    path = getattr(args, "signing_key", None)
+    return None if path is None else read_key(path)
+
+
 def run_fly(args) -> int:
     scenario = load_scenario(args.scenario)
     station, ok = fly_scenario(
@@ -147,6 +157,7 @@ def run_fly(args) -> int:
         rrd=args.rrd,
         serve=args.serve,
         quiet=args.json,
+        signing_key=signing_key_of(args),
     )
     return report(station, ok, args.json)
 
@@ -165,6 +176,7 @@ def run_connect(args) -> int:
         serve=args.serve,
         urls=urls,
         quiet=args.json,
+        signing_key=signing_key_of(args),
     )
     return report(station, ok, args.json)
 

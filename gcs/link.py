@@ -8,7 +8,9 @@ mavsdk.asyncio wrappers do that), so ``on_state`` and ``on_event`` are called on
 
 Public API:
     Fleet(urls=("udpin://127.0.0.1:14550",), *, entity_ids=(), on_state=None, on_event=None,
-          lost_after_s=3.0)                      ValueError on a malformed URL / sysid clash
+          lost_after_s=3.0, signing_key=None)    ValueError on a malformed URL / sysid clash
+                                                 signing_key (32 bytes): MAVLink 2 signing on
+                                                 every link (gcs.signing_bridge; UDP only)
         await start() / close(), or ``async with``   LinkError if a URL cannot be opened
         await wait_for(entity_ids=None, timeout_s=10) -> list[VehicleLink]
                                                  LinkError naming the vehicles that never answered
@@ -39,6 +41,7 @@ from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
 
 import vehicles
 from gcs.mission_items import MissionItem, mission_items
+from gcs.signing_bridge import SigningBridge, signing_url_error
 from gcs.vehicle_link import LinkError, UploadReport, VehicleLink
 from services.messages import cmasi
 
@@ -122,10 +125,17 @@ class Fleet:
         on_state: Callable[[cmasi.AirVehicleState], None] | None = None,
         on_event: Callable[[LinkEvent], None] | None = None,
         lost_after_s: float = 3.0,
+        signing_key: bytes | None = None,
     ) -> None:
         if not urls:
             raise ValueError("Fleet needs at least one MAVLink URL")
         self.urls = [check_url(u) for u in urls]
+        if signing_key is not None:
+            for url in self.urls:
+                if (error := signing_url_error(url)) is not None:
+                    raise ValueError(error)
+        self.signing_key = signing_key
+        self.bridges: list[SigningBridge] = []
         self.entity_of_sysid: dict[int, int] = {}
         for eid in entity_ids:
             sysid = vehicles.sysid_for(eid)
@@ -164,8 +174,10 @@ class Fleet:
         loop = asyncio.get_running_loop()
         self._tasks.append(loop.create_task(self._discover(), name="gcs-discover"))
         try:
-            for url in self.urls:
-                await asyncio.wait_for(self._mavsdk.add_any_connection(url), timeout_s)
+            for index, url in enumerate(self.urls):
+                await asyncio.wait_for(
+                    self._mavsdk.add_any_connection(self._through_bridge(url, index)), timeout_s
+                )
         except TimeoutError:
             await self.close()
             raise LinkError(
@@ -175,6 +187,15 @@ class Fleet:
             await self.close()
             raise LinkError(f"MAVLink URL {url}: {e}") from e
         self._tasks.append(loop.create_task(self._watch(), name="gcs-watch"))
+
+    def _through_bridge(self, url: str, index: int) -> str:
+        if self.signing_key is None:
+            return url
+        if index == 0:
+            self.bridges.clear()  # a restart opens new ones
+        bridge = SigningBridge(url, self.signing_key, link_id=index)
+        self.bridges.append(bridge)
+        return bridge.open()
 
     async def close(self) -> None:
         """Stop discovery, the watch and every pump, then the ground station itself."""
@@ -187,6 +208,8 @@ class Fleet:
         if self._mavsdk is not None:
             self._mavsdk.destroy()
             self._mavsdk = None
+        for bridge in self.bridges:
+            bridge.close()  # kept, closed, so their counts can still be read
 
     def sysid_of(self, entity_id: int) -> int:
         """The MAVLink sysid a scenario vehicle is expected at."""
@@ -223,7 +246,7 @@ class Fleet:
         while missing():
             left = deadline - time.monotonic()
             if left <= 0:
-                names = ", ".join(f"{e} (sysid {self.sysid_of(e)})" for e in missing())
+                names = ", ".join(self._describe_missing(e) for e in missing())
                 raise LinkError(
                     f"no answer within {timeout_s:g} s from vehicle {names} "
                     f"on {', '.join(self.urls)}"
@@ -234,6 +257,13 @@ class Fleet:
             except TimeoutError:
                 pass
         return [self.vehicles[e] for e in want]
+
+    def _describe_missing(self, entity_id: int) -> str:
+        sysid = self.sysid_of(entity_id)
+        dropped = "; ".join(r for b in self.bridges if (r := b.rejections(sysid)))
+        if dropped:
+            return f"{entity_id} (sysid {sysid}; dropped by MAVLink signing: {dropped})"
+        return f"{entity_id} (sysid {sysid})"
 
     async def fly(
         self,

@@ -317,14 +317,25 @@ class Station:
                 except LinkError as exc:
                     self.errors.append(f"telemetry rate for {link.name}: {exc}")
 
-    async def fly(self, urls: list[str], timeout_s: float, connect_timeout_s: float = 20.0) -> bool:
-        """Connect, wait for every scenario vehicle, then run until done or ``timeout_s`` wall
-        seconds; True if every assigned task completed."""
+    async def fly(
+        self,
+        urls: list[str],
+        timeout_s: float,
+        connect_timeout_s: float = 20.0,
+        signing_key: bytes | None = None,
+    ) -> bool:
+        """Connect (MAVLink 2 signed with ``signing_key`` if given), wait for every scenario
+        vehicle, then run until done or ``timeout_s`` wall seconds; True if every assigned task
+        completed."""
         from mavsdk import log_subscribe
 
         log_subscribe(_quiet_mavsdk)
         self.fleet = Fleet(
-            urls, entity_ids=list(self.vehicles), on_state=self._state, on_event=self._link
+            urls,
+            entity_ids=list(self.vehicles),
+            on_state=self._state,
+            on_event=self._link,
+            signing_key=signing_key,
         )
         await self.fleet.start()
         try:

@@ -33,6 +33,10 @@ MODE_WAIT_S = 2.0
 # is not). A good link never gets past the first attempt, so this costs it nothing.
 ATTEMPTS = 8
 BUSY_BACKOFF_S = 0.5
+# mavsdk's Python calls block a worker thread until mavsdk answers. A call the gcs stops waiting
+# for is cancelled and waited for this long, so no second transfer fights it (BUSY) and no plugin
+# is destroyed under it (its thread would then wait forever and hang the process at exit).
+WIND_DOWN_S = 8.0
 TRANSIENT = ("TIMEOUT", "TRANSFER_CANCELLED", "BUSY", "no answer within", "CONNECTION_ERROR")
 
 
@@ -113,6 +117,7 @@ class VehicleLink:
         self._action = ActionAsync(system)
         self._direct = MavlinkDirectAsync(system)
         self._pump_task: asyncio.Task | None = None
+        self._in_flight: dict[asyncio.Future, Callable | None] = {}  # mavsdk call -> its cancel
 
     @property
     def name(self) -> str:
@@ -159,17 +164,29 @@ class VehicleLink:
                     log.exception("on_state failed for %s", self.name)
 
     async def close(self) -> None:
-        """Stop the pump and release the plugins (before the Mavsdk instance goes)."""
+        """Stop the pump, let every mavsdk call still running end, and release the plugins
+        (before the Mavsdk instance goes)."""
         if self._pump_task is not None:
             self._pump_task.cancel()
             await asyncio.gather(self._pump_task, return_exceptions=True)
+        for call, cancel in list(self._in_flight.items()):
+            await self._wind_down(call, cancel)
+        if self._in_flight:  # leaking the plugins beats a thread that never returns
+            log.warning("%s: %d mavsdk calls still running", self.name, len(self._in_flight))
+            return
         for plugin in (self._direct, self._mission_raw, self._action):
             plugin.destroy()
 
-    async def _call(self, what: str, coro, timeout_s: float):
+    async def _call(self, what: str, coro, timeout_s: float, cancel: Callable | None = None):
+        """Await a mavsdk call for at most ``timeout_s``; errors become LinkErrors. A call that
+        times out is cancelled (``cancel()``, e.g. cancel_mission_upload) and waited for."""
+        call = asyncio.ensure_future(coro)
+        self._in_flight[call] = cancel
+        call.add_done_callback(self._finished)
         try:
-            return await asyncio.wait_for(coro, timeout_s)
+            return await asyncio.wait_for(asyncio.shield(call), timeout_s)
         except TimeoutError:
+            await self._wind_down(call, cancel)
             raise LinkError(f"{self.name}: {what}: no answer within {timeout_s:g} s") from None
         except LinkError:
             raise
@@ -178,12 +195,34 @@ class VehicleLink:
             why = getattr(result, "name", None) or str(e)
             raise LinkError(f"{self.name}: {what} refused: {why}") from e
 
-    async def _retry(self, what: str, make, timeout_s: float, attempts: int = ATTEMPTS):
+    def _finished(self, call: asyncio.Future) -> None:
+        self._in_flight.pop(call, None)
+        if not call.cancelled():
+            call.exception()  # retrieved here; the caller, if still waiting, sees it too
+
+    async def _wind_down(self, call: asyncio.Future, cancel: Callable | None) -> None:
+        if call.done():
+            return
+        if cancel is not None:
+            try:
+                await asyncio.wait_for(cancel(), WIND_DOWN_S)
+            except Exception as e:  # best effort: the call may end by itself
+                log.info("%s: cancelling a mavsdk call: %s", self.name, e)
+        await asyncio.wait({call}, timeout=WIND_DOWN_S)
+
+    async def _retry(
+        self,
+        what: str,
+        make,
+        timeout_s: float,
+        attempts: int = ATTEMPTS,
+        cancel: Callable | None = None,
+    ):
         """``_call`` again on a transient failure (a timeout or a cancelled transfer), up to
         ``attempts`` times; a refusal is raised at once."""
         for attempt in range(1, attempts + 1):
             try:
-                return await self._call(what, make(), timeout_s)
+                return await self._call(what, make(), timeout_s, cancel)
             except LinkError as e:
                 if attempt == attempts or not any(t in str(e) for t in TRANSIENT):
                     raise
@@ -208,7 +247,10 @@ class VehicleLink:
         if fence:
             items = mavsdk_items(fence)
             await self._retry(
-                "fence upload", lambda: self._mission_raw.upload_geofence(items), timeout_s
+                "fence upload",
+                lambda: self._mission_raw.upload_geofence(items),
+                timeout_s,
+                cancel=self._mission_raw.cancel_mission_upload,
             )
         dropped: list[int] = []
         try:
@@ -250,6 +292,7 @@ class VehicleLink:
             f"upload of {len(items)} mission items",
             lambda: self._mission_raw.upload_mission(items),
             timeout_s,
+            cancel=self._mission_raw.cancel_mission_upload,
         )
 
     async def start(self, timeout_s: float = 10.0) -> None:

@@ -4,7 +4,7 @@ imports stdlib, numpy, jsbsim, pymavlink and vehicles/ only (never gcs or servic
 
 Public API (sim.runner):
     SimRunner(aircraft: Sequence[vehicles.VehicleSpec], gcs_host="127.0.0.1", gcs_port=14550,
-              speedup=1.0)
+              speedup=1.0, signing_key=None)
         One process, several aircraft stepped in lock-step. speedup X paces sim time at X times
         wall time; 0 = unpaced. Raises ValueError (duplicate sysid, no initial position, bad
         speed-up, unknown JSBSim model) or OSError (port in use).
@@ -13,13 +13,15 @@ Public API (sim.runner):
                                 run in the calling thread until stop is set or duration sim-s
         .ports -> {sysid: udp_port}, .vehicle(sysid) -> SimVehicle, .sim_time, .wall_time
         usable as a context manager (stop on exit)
-    SimProcess(aircraft, gcs_port=14550, speedup=1.0, duration=None, ready_timeout=30.0)
+    SimProcess(aircraft, gcs_port=14550, speedup=1.0, duration=None, ready_timeout=30.0,
+               signing_key=None)
         The same aircraft in a child `python -m sim` process (specs passed as temporary TOML
         files). .pid, .ports {sysid: port}, .stop() (SIGTERM, then SIGKILL), .kill(); context
         manager.
     main(argv: list[str] | None) -> int
-        `python -m sim --vehicle FILE... [--port P] [--speedup X] [--duration S]`; prints one
-        "SIM READY id=.. sysid=.. port=.. gcs=127.0.0.1:P" line per aircraft; exit 2 with a
+        `python -m sim --vehicle FILE... [--port P] [--speedup X] [--duration S]
+        [--signing-key FILE]`; prints one "SIM READY id=.. sysid=.. port=.. gcs=127.0.0.1:P"
+        line per aircraft (" signing=on" appended when signing); exit 2 with a
         one-line error on bad input; Ctrl-C or SIGTERM = clean shutdown, exit 0.
     build_parser(prog) -> argparse.ArgumentParser   the options above, for reuse.
     Build specs in memory with vehicles.from_scenario_values(...) or vehicles.default_spec(id).
@@ -66,6 +68,12 @@ The vehicle as seen over MAVLink (sim.vehicle.SimVehicle):
       many wall seconds without a GCS HEARTBEAT, continue the AUTO mission or RTL). Garbage,
       truncated and corrupt datagrams are dropped and counted in SimVehicle.link.stats; they
       never raise.
+    * MAVLink 2 signing (signing_key, 32 bytes; vehicles.signing): every message sent is signed
+      (link id 0, timestamps from the wall clock); only messages signed with the key are taken
+      in, a stream's timestamps must increase and a new stream may start at most a minute in the
+      past. Unsigned (but RADIO_STATUS), wrongly signed, replayed and stale messages are dropped
+      before any handler sees them (heartbeats too, so they keep no failsafe away), counted in
+      link.stats.rx_rejected and by reason in link.signer.stats.
 
 Inside: sim.fdm (JSBSim at 60 Hz, packaged J3Cub airframe by default), sim.control (bank/pitch
 inner loops, altitude and airspeed hold with airspeed priority), sim.guidance (L1 lateral

@@ -1,12 +1,15 @@
 """One vehicle's UDP MAVLink link: a loopback socket of its own, MAVLink 2 framing by pymavlink,
 sending to the ground station's port and answering whoever talks to it. Bad input is counted and
-dropped, never raised."""
+dropped, never raised. With a signing key every message sent is signed and only messages signed
+with that key (new, not replayed) are taken in."""
 
 from __future__ import annotations
 
 import os
 import socket
 from dataclasses import dataclass
+
+from vehicles.signing import MessageSigner
 
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
@@ -25,6 +28,7 @@ class LinkStats:
     rx_bad: int = 0  # bad prefix, bad CRC, unknown message id, undecodable payload
     rx_truncated: int = 0  # datagrams that ended inside a message
     rx_foreign: int = 0  # datagrams from a non-loopback address (dropped)
+    rx_rejected: int = 0  # failed the signing check: unsigned, wrong key, replayed, stale
     tx_messages: int = 0
     tx_errors: int = 0
 
@@ -32,7 +36,14 @@ class LinkStats:
 class Link:
     """Non-blocking UDP endpoint bound to 127.0.0.1:port (0 = any free port)."""
 
-    def __init__(self, sysid: int, gcs_port: int, port: int = 0, gcs_host: str = LOOPBACK) -> None:
+    def __init__(
+        self,
+        sysid: int,
+        gcs_port: int,
+        port: int = 0,
+        gcs_host: str = LOOPBACK,
+        signing_key: bytes | None = None,
+    ) -> None:
         if gcs_host not in (LOOPBACK, "localhost"):
             raise ValueError(f"the sim talks to loopback only, not {gcs_host}")
         self.sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
@@ -44,6 +55,10 @@ class Link:
         self.peers: list[tuple[str, int]] = [self.gcs]
         self.mav = mavlink.MAVLink(self, sysid, MAV_COMP_ID_AUTOPILOT1)
         self.mav.robust_parsing = True
+        self.signer: MessageSigner | None = None
+        if signing_key is not None:
+            self.signer = MessageSigner(signing_key)
+            self.signer.install(self.mav)
         self.stats = LinkStats()
 
     # pymavlink writes packed messages here (MAVLink.send -> file.write).
@@ -57,6 +72,8 @@ class Link:
 
     def send(self, msg: mavlink.MAVLink_message) -> None:
         """Pack and send a message (sequence numbers handled by pymavlink)."""
+        if self.signer is not None:
+            self.signer.advance(self.mav)
         self.mav.send(msg)
         self.stats.tx_messages += 1
 
@@ -77,7 +94,10 @@ class Link:
             good = False
             for msg in self._parse(data):
                 if msg.get_type() == "BAD_DATA":
-                    self.stats.rx_bad += 1
+                    if getattr(msg, "reason", "") == "Invalid signature":
+                        self.stats.rx_rejected += 1
+                    else:
+                        self.stats.rx_bad += 1
                     continue
                 self.stats.rx_messages += 1
                 good = True

@@ -20,6 +20,7 @@ from pathlib import Path
 import vehicles
 from sim.vehicle import SimVehicle
 from vehicles import VehicleError, VehicleSpec
+from vehicles.signing import SigningKeyError, read_key
 
 READY_PREFIX = "SIM READY"
 
@@ -33,7 +34,9 @@ class SimRunner:
         gcs_host: str = "127.0.0.1",
         gcs_port: int = 14550,
         speedup: float = 1.0,
+        signing_key: bytes | None = None,
     ) -> None:
+        """``signing_key``: sign every message and accept only messages signed with it."""
         if not aircraft:
             raise ValueError("no aircraft to simulate")
         if not (speedup >= 0 and math.isfinite(speedup)):
@@ -50,7 +53,9 @@ class SimRunner:
         self.vehicles: list[SimVehicle] = []
         try:
             for spec in aircraft:
-                self.vehicles.append(SimVehicle(spec, gcs_port, gcs_host, speedup))
+                self.vehicles.append(
+                    SimVehicle(spec, gcs_port, gcs_host, speedup, signing_key=signing_key)
+                )
         except BaseException:
             self.close()
             raise
@@ -169,17 +174,26 @@ def build_parser(prog: str = "sim") -> argparse.ArgumentParser:
         default=None,
         help="stop after this many sim seconds (default: until Ctrl-C)",
     )
+    p.add_argument(
+        "--signing-key",
+        metavar="FILE",
+        default=None,
+        help="MAVLink 2 signing: sign everything and accept only messages signed with this key "
+        "(file: 64 hex digits, or a passphrase as in MAVProxy's `signing setup`)",
+    )
     return p
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m sim --vehicle FILE... [--port P] [--speedup X] [--duration S]`."""
+    """`python -m sim --vehicle FILE... [--port P] [--speedup X] [--duration S]
+    [--signing-key FILE]`."""
     args = build_parser().parse_args(argv)
     try:
         specs = [vehicles.load(f) for f in args.vehicle]
-    except VehicleError as exc:
+        key = None if args.signing_key is None else read_key(args.signing_key)
+    except (VehicleError, SigningKeyError) as exc:
         return _fail(str(exc))
-    return serve(specs, args.port, args.speedup, args.duration)
+    return serve(specs, args.port, args.speedup, args.duration, signing_key=key)
 
 
 def serve(
@@ -188,6 +202,7 @@ def serve(
     speedup: float = 1.0,
     duration: float | None = None,
     prog: str = "sim",
+    signing_key: bytes | None = None,
 ) -> int:
     """Fly ``specs`` in this process until Ctrl-C, SIGTERM or ``duration`` sim-s; exit status."""
     if not 1 <= port <= 65535:
@@ -197,15 +212,17 @@ def serve(
     if duration is not None and not duration > 0:
         return _fail(f"--duration {duration} must be > 0", prog)
     try:
-        runner = SimRunner(specs, gcs_port=port, speedup=speedup)
+        runner = SimRunner(specs, gcs_port=port, speedup=speedup, signing_key=signing_key)
     except (VehicleError, ValueError, OSError) as exc:
         return _fail(str(exc), prog)
     stop = threading.Event()
     previous = signal.signal(signal.SIGTERM, lambda *_: stop.set())
     try:
         for v in runner.vehicles:
+            signed = " signing=on" if signing_key is not None else ""
             print(
-                f"{READY_PREFIX} id={v.spec.id} sysid={v.sysid} port={v.port} gcs=127.0.0.1:{port}",
+                f"{READY_PREFIX} id={v.spec.id} sysid={v.sysid} port={v.port} "
+                f"gcs=127.0.0.1:{port}{signed}",
                 flush=True,
             )
         runner.run_until(stop, duration)
@@ -232,6 +249,7 @@ class SimProcess:
         speedup: float = 1.0,
         duration: float | None = None,
         ready_timeout: float = 30.0,
+        signing_key: bytes | None = None,
     ) -> None:
         self._dir = tempfile.TemporaryDirectory(prefix="sim-")
         files = []
@@ -252,6 +270,11 @@ class SimProcess:
         ]
         if duration is not None:
             cmd += ["--duration", repr(float(duration))]
+        if signing_key is not None:
+            key_path = Path(self._dir.name) / "signing.key"
+            key_path.write_text(signing_key.hex())
+            key_path.chmod(0o600)
+            cmd += ["--signing-key", str(key_path)]
         root = str(Path(__file__).resolve().parent.parent)
         # unbuffered bytes: select() must see every READY line, none may hide in a buffer
         # stderr goes to a file: a pipe nobody drains would stall a long-running child

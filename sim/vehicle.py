@@ -40,6 +40,7 @@ class SimVehicle:
         speedup: float = 0.0,
         rate_hz: float = JSBSIM_RATE_HZ,
         control_divider: int = CONTROL_DIVIDER,
+        signing_key: bytes | None = None,
     ) -> None:
         init = spec.initial
         if init is None:
@@ -85,7 +86,7 @@ class SimVehicle:
         self.autopilot.orbit = Orbit((r * -math.sin(hdg), r * math.cos(hdg)), r, True, init.alt_m)
         self.fence = Fence(self.frame)
         self.telemetry = tm.Telemetry()
-        self.link = Link(self.sysid, gcs_port, spec.port, gcs_host)
+        self.link = Link(self.sysid, gcs_port, spec.port, gcs_host, signing_key)
         self.mission = MissionServer(self.send, self._commit, self._validate_list)
         self.sim_time = 0.0
         self.epoch_s = time.time()

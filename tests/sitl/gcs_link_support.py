@@ -35,9 +35,11 @@ def aircraft(entity_id: int, north_m: float = 0.0, heading_deg: float = 90.0):
 
 
 @contextmanager
-def flying(specs, port: int, speedup: float) -> Iterator[SimRunner]:
+def flying(
+    specs, port: int, speedup: float, signing_key: bytes | None = None
+) -> Iterator[SimRunner]:
     """Aircraft stepped in a background thread of this process, stopped on exit."""
-    runner = SimRunner(specs, gcs_port=port, speedup=speedup)
+    runner = SimRunner(specs, gcs_port=port, speedup=speedup, signing_key=signing_key)
     runner.start()
     try:
         yield runner

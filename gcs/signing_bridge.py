@@ -1,0 +1,226 @@
+"""MAVLink 2 signing on the gcs's UDP links.
+
+mavsdk 4.1 cannot sign: neither its Python binding nor its C library has a call to set a key. So
+with a key, each udpin/udpout link runs through this bridge on the gcs's asyncio loop:
+
+    vehicles ⇄ outer socket (the URL's address) ⇄ bridge ⇄ one inner socket per vehicle ⇄ mavsdk
+
+From a vehicle only packets signed with the key, and newer than the last of their stream, are
+passed on, verbatim (mavsdk reads a signed packet without checking it). Unsigned, wrongly signed,
+replayed and stale packets are dropped and counted by sysid, so the gcs never sees telemetry it
+cannot trust. From mavsdk every packet is re-packed by pymavlink with its own sequence number,
+system and component, and signed. Each vehicle address has its own inner socket, so mavsdk sees
+every vehicle as a remote of its own, as it would without the bridge.
+
+Public API:
+    SigningBridge(url, key, link_id=0)   url: udpin://HOST:PORT or udpout://HOST:PORT
+        .open() -> str       bind, start serving on the running loop; the URL mavsdk should use
+        .close()
+        .stats               BridgeStats: passed, signed, unsignable, bad, rejected by sysid
+        .signer              vehicles.signing.MessageSigner (its .stats count by reason)
+        .rejections(sysid) -> str   "57 unsigned, 3 wrong key" or "" if none
+    signing_url_error(url) -> str | None   why a URL cannot be signed through the bridge
+"""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import re
+import socket
+from collections import Counter
+from dataclasses import dataclass, field
+
+from vehicles.signing import MessageSigner
+
+os.environ["MAVLINK20"] = "1"
+from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
+
+UDP_URL = re.compile(r"^(udpin|udpout)://([A-Za-z0-9.\-]*):(\d{1,5})$")
+LOOPBACK = "127.0.0.1"
+MAX_REMOTES = 64
+MAX_DATAGRAMS_PER_WAKE = 256
+MARKER_V1, MARKER_V2 = 0xFE, 0xFD
+
+
+def signing_url_error(url: str) -> str | None:
+    """None if the bridge can sign this link, else the reason."""
+    if UDP_URL.match(url):
+        return None
+    return f"MAVLink URL {url}: signing works on udpin:// and udpout:// links only"
+
+
+@dataclass
+class BridgeStats:
+    passed: int = 0  # packets from vehicles passed on to mavsdk
+    signed: int = 0  # packets from mavsdk signed and sent to a vehicle
+    unsignable: int = 0  # packets from mavsdk pymavlink cannot decode (so cannot re-sign)
+    bad: int = 0  # undecodable packets from vehicles
+    dropped_remotes: int = 0  # datagrams from more vehicle addresses than MAX_REMOTES
+    rejected: dict[int, Counter] = field(default_factory=dict)  # sysid -> why -> count
+
+
+class SigningBridge:
+    """Signs what mavsdk sends and lets through to it only what is signed with the key."""
+
+    def __init__(self, url: str, key: bytes, link_id: int = 0) -> None:
+        m = UDP_URL.match(url)
+        if m is None:
+            raise ValueError(signing_url_error(url))
+        self.url = url
+        self.mode, self.host, self.port = m.group(1), m.group(2) or "0.0.0.0", int(m.group(3))
+        self.signer = MessageSigner(key, link_id)
+        self.rx = mavlink.MAVLink(None)  # vehicle packets: the signature is checked
+        self.rx.robust_parsing = True
+        self.tx = mavlink.MAVLink(None)  # re-packs mavsdk's packets, signed
+        self.signer.install(self.rx)
+        self.signer.install(self.tx)
+        self.plain = mavlink.MAVLink(None)  # reads mavsdk's (unsigned) packets
+        self.plain.robust_parsing = True
+        self.stats = BridgeStats()
+        self.outer: socket.socket | None = None
+        self.inner: dict[tuple[str, int], socket.socket] = {}
+        self.mavsdk_port = 0
+        self._loop: asyncio.AbstractEventLoop | None = None
+
+    def open(self) -> str:
+        """Bind the sockets and serve them on the running loop; returns mavsdk's URL."""
+        self._loop = asyncio.get_running_loop()
+        self.outer = _udp_socket()
+        if self.mode == "udpin":
+            self.outer.bind((self.host, self.port))
+        else:
+            self.outer.bind((LOOPBACK if self.host in (LOOPBACK, "localhost") else "", 0))
+        self._loop.add_reader(self.outer.fileno(), self._from_vehicles)
+        with _udp_socket() as probe:  # a free port for mavsdk's own udpin
+            probe.bind((LOOPBACK, 0))
+            self.mavsdk_port = probe.getsockname()[1]
+        if self.mode == "udpout":
+            host = LOOPBACK if self.host == "localhost" else self.host
+            self._inner_for((socket.gethostbyname(host), self.port))
+        return f"udpin://{LOOPBACK}:{self.mavsdk_port}"
+
+    def close(self) -> None:
+        """Stop serving and close every socket."""
+        for sock in [self.outer, *self.inner.values()]:
+            if sock is None:
+                continue
+            if self._loop is not None and not self._loop.is_closed():
+                self._loop.remove_reader(sock.fileno())
+            sock.close()
+        self.outer = None
+        self.inner.clear()
+
+    def rejections(self, sysid: int) -> str:
+        """How many packets of ``sysid`` were dropped, by reason ("" if none)."""
+        counts = self.stats.rejected.get(sysid)
+        if not counts:
+            return ""
+        return ", ".join(f"{n} {why}" for why, n in sorted(counts.items()))
+
+    # -- vehicles → mavsdk ------------------------------------------------------------------
+
+    def _from_vehicles(self) -> None:
+        assert self.outer is not None
+        for _ in range(MAX_DATAGRAMS_PER_WAKE):
+            try:
+                data, addr = self.outer.recvfrom(65535)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:
+                continue  # an ICMP error of an earlier send
+            good = b"".join(self._verified(data))
+            if not good:
+                continue
+            inner = self.inner.get(addr) or self._inner_for(addr)
+            if inner is None:
+                self.stats.dropped_remotes += 1
+                continue
+            try:
+                inner.send(good)
+            except OSError:
+                pass  # mavsdk not bound yet: like a lost datagram
+
+    def _verified(self, data: bytes) -> list[bytes]:
+        out = []
+        for msg in _parse_datagram(self.rx, data):
+            if msg.get_type() != "BAD_DATA":
+                self.stats.passed += 1
+                out.append(bytes(msg.get_msgbuf()))
+            elif msg.reason == "Invalid signature":
+                sysid = _sysid_of(bytes(msg.data))
+                self.stats.rejected.setdefault(sysid, Counter())[self.signer.last_rejection] += 1
+            else:
+                self.stats.bad += 1
+        return out
+
+    def _inner_for(self, addr: tuple[str, int]) -> socket.socket | None:
+        if len(self.inner) >= MAX_REMOTES:
+            return None
+        sock = _udp_socket()
+        sock.bind((LOOPBACK, 0))
+        sock.connect((LOOPBACK, self.mavsdk_port))
+        self.inner[addr] = sock
+        assert self._loop is not None
+        self._loop.add_reader(sock.fileno(), self._from_mavsdk, addr, sock)
+        return sock
+
+    # -- mavsdk → vehicles ------------------------------------------------------------------
+
+    def _from_mavsdk(self, addr: tuple[str, int], sock: socket.socket) -> None:
+        for _ in range(MAX_DATAGRAMS_PER_WAKE):
+            try:
+                data = sock.recv(65535)
+            except (BlockingIOError, InterruptedError):
+                return
+            except OSError:
+                continue  # ECONNREFUSED before mavsdk bound its port
+            packets = [self._signed(msg) for msg in _parse_datagram(self.plain, data)]
+            out = b"".join(p for p in packets if p)
+            if out and self.outer is not None:
+                try:
+                    self.outer.sendto(out, addr)
+                except OSError:
+                    pass  # the vehicle is gone; mavsdk's watch will notice
+
+    def _signed(self, msg: mavlink.MAVLink_message) -> bytes:
+        if msg.get_type() == "BAD_DATA":
+            self.stats.unsignable += 1
+            return b""
+        tx = self.tx
+        tx.seq, tx.srcSystem, tx.srcComponent = (
+            msg.get_seq(),
+            msg.get_srcSystem(),
+            msg.get_srcComponent(),
+        )
+        self.signer.advance(tx)
+        self.stats.signed += 1
+        return msg.pack(tx)
+
+
+def _udp_socket() -> socket.socket:
+    sock = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    sock.setsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF, 1 << 20)
+    sock.setblocking(False)
+    return sock
+
+
+def _parse_datagram(mav: mavlink.MAVLink, data: bytes) -> list:
+    """Every message in one datagram; a truncated tail is dropped, never carried over."""
+    try:
+        msgs = mav.parse_buffer(data) or []
+    except Exception:  # any decoder failure is bad input
+        msgs = [mavlink.MAVLink_bad_data(bytearray(data), "undecodable")]
+    if mav.buf_len() > 0:
+        mav.buf = bytearray()
+        mav.buf_index = 0
+        mav.expected_length = mavlink.HEADER_LEN_V1 + 2
+    return msgs
+
+
+def _sysid_of(packet: bytes) -> int:
+    if len(packet) > 5 and packet[0] == MARKER_V2:
+        return packet[5]
+    if len(packet) > 3 and packet[0] == MARKER_V1:
+        return packet[3]
+    return 0
