@@ -1,5 +1,6 @@
 """`gcs fly` end to end: the services plan, the gcs uploads over MAVLink UDP, the simulated
-aircraft fly, telemetry drives the tasks to Active then Completed; the recording verifies."""
+aircraft fly, telemetry drives the tasks to Active then Completed; the recording verifies.
+05_AssignTasks is flown with MAVLink 2 signing on both ends, the demo without."""
 
 import shutil
 import subprocess
@@ -13,6 +14,7 @@ from gcs.station import min_clearance_m
 from services.messages import cmasi
 from services.scenario import load_scenario
 from tests.conftest import ROOT, SCENARIOS
+from vehicles.signing import key_from_text
 
 DEMO = ROOT / "gcs/demo/cfg_Demo.xml"
 ASSIGN = SCENARIOS / "openuxas/05_AssignTasks/AssignTasks_cfg.xml"
@@ -84,7 +86,7 @@ def test_demo_flown_to_all_tasks_complete_with_recording(tmp_path):
 
 
 @pytest.mark.timeout(400)
-def test_assign_tasks_flown_to_all_tasks_complete(tmp_path):
+def test_assign_tasks_flown_signed_to_all_tasks_complete(tmp_path):
     log = tmp_path / "bus.jsonl"
     station, ok = fly_scenario(
         load_scenario(ASSIGN),
@@ -93,8 +95,12 @@ def test_assign_tasks_flown_to_all_tasks_complete(tmp_path):
         log_path=str(log),
         rrd=str(tmp_path / "05.rrd"),
         quiet=True,
+        signing_key=key_from_text("05 signing passphrase"),
     )
     _check_flight(station, ok, tmp_path / "05.rrd")
+    (bridge,) = station.fleet.bridges
+    assert bridge.stats.passed > 1000 and bridge.stats.signed > 100
+    assert bridge.stats.rejected == {} and bridge.stats.unsignable == 0
     assert (
         sorted(station.progress.completed) == [1, 2, 3, 4, 6]
         or len(station.progress.completed) == 5

@@ -25,10 +25,17 @@ from services.scenario import load_scenario  # noqa: E402
 ASSIGN = ROOT.parent / "shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg.xml"
 
 
-def one(speedup: float, timeout_s: float) -> tuple[bool, float, float, list[int]]:
+def one(
+    speedup: float, timeout_s: float, signing_key: bytes | None = None
+) -> tuple[bool, float, float, list[int]]:
+    """Fly 05 once: (all tasks done, wall s, sim s, sorted telemetry latencies in ms)."""
     t0 = time.perf_counter()
     station, ok = fly_scenario(
-        load_scenario(ASSIGN), speedup=speedup, timeout_s=timeout_s, quiet=True
+        load_scenario(ASSIGN),
+        speedup=speedup,
+        timeout_s=timeout_s,
+        quiet=True,
+        signing_key=signing_key,
     )
     wall = time.perf_counter() - t0
     sim_s = station.clock.now_ms() / 1000.0
