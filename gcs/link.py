@@ -8,9 +8,13 @@ mavsdk.asyncio wrappers do that), so ``on_state`` and ``on_event`` are called on
 
 Public API:
     Fleet(urls=("udpin://127.0.0.1:14550",), *, entity_ids=(), on_state=None, on_event=None,
-          lost_after_s=3.0, signing_key=None)    ValueError on a malformed URL / sysid clash
+          lost_after_s=3.0, signing_key=None, message_timeout_s=None)
+                                                 ValueError on a malformed URL / sysid clash
                                                  signing_key (32 bytes): MAVLink 2 signing on
                                                  every link (gcs.signing_bridge; UDP only)
+                                                 message_timeout_s: mavsdk's wait before it
+                                                 resends a mission item or command (its own
+                                                 default 0.5 s; shorter on loopback)
         await start() / close(), or ``async with``   LinkError if a URL cannot be opened
         await wait_for(entity_ids=None, timeout_s=10) -> list[VehicleLink]
                                                  LinkError naming the vehicles that never answered
@@ -32,6 +36,7 @@ Telemetry: gcs.telemetry (one AirVehicleState per GLOBAL_POSITION_INT, Time = it
 from __future__ import annotations
 
 import asyncio
+import ctypes
 import re
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -109,6 +114,16 @@ def link_status(event: LinkEvent) -> cmasi.ServiceStatus:
     )
 
 
+def _set_message_timeout(mavsdk: Mavsdk, seconds: float) -> None:
+    """mavsdk's per-message timeout (Mavsdk::set_timeout_s): the C library has the call, the
+    Python binding does not expose it."""
+    sync = mavsdk._mavsdk
+    fn = sync._lib.mavsdk_set_timeout_s
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_double]
+    fn.restype = None
+    fn(sync._handle, seconds)
+
+
 class Fleet:
     """Links to several vehicles at once through one mavsdk ground station.
 
@@ -126,6 +141,7 @@ class Fleet:
         on_event: Callable[[LinkEvent], None] | None = None,
         lost_after_s: float = 3.0,
         signing_key: bytes | None = None,
+        message_timeout_s: float | None = None,
     ) -> None:
         if not urls:
             raise ValueError("Fleet needs at least one MAVLink URL")
@@ -134,6 +150,9 @@ class Fleet:
             for url in self.urls:
                 if (error := signing_url_error(url)) is not None:
                     raise ValueError(error)
+        if message_timeout_s is not None and not 0.01 <= message_timeout_s <= 60:
+            raise ValueError(f"message timeout {message_timeout_s} s is not in 0.01..60 s")
+        self.message_timeout_s = message_timeout_s
         self.signing_key = signing_key
         self.bridges: list[SigningBridge] = []
         self.entity_of_sysid: dict[int, int] = {}
@@ -171,6 +190,8 @@ class Fleet:
         self._changed = asyncio.Event()
         cfg = Configuration.create_with_component_type(ComponentType.GROUND_STATION)
         self._mavsdk = Mavsdk(cfg)
+        if self.message_timeout_s is not None:
+            _set_message_timeout(self._mavsdk, self.message_timeout_s)
         loop = asyncio.get_running_loop()
         self._tasks.append(loop.create_task(self._discover(), name="gcs-discover"))
         try:

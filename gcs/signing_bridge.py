@@ -10,7 +10,8 @@ passed on, verbatim (mavsdk reads a signed packet without checking it). Unsigned
 replayed and stale packets are dropped and counted by sysid, so the gcs never sees telemetry it
 cannot trust. From mavsdk every packet is re-packed by pymavlink with its own sequence number,
 system and component, and signed. Each vehicle address has its own inner socket, so mavsdk sees
-every vehicle as a remote of its own, as it would without the bridge.
+every vehicle as a remote of its own, as it would without the bridge. For udpout, mavsdk itself
+gets udpout to the inner socket, so it speaks first, as a udpout gcs must.
 
 Public API:
     SigningBridge(url, key, link_id=0)   url: udpin://HOST:PORT or udpout://HOST:PORT
@@ -57,6 +58,7 @@ class BridgeStats:
     unsignable: int = 0  # packets from mavsdk pymavlink cannot decode (so cannot re-sign)
     bad: int = 0  # undecodable packets from vehicles
     dropped_remotes: int = 0  # datagrams from more vehicle addresses than MAX_REMOTES
+    foreign: int = 0  # datagrams on an inner socket from anyone but mavsdk (never signed)
     rejected: dict[int, Counter] = field(default_factory=dict)  # sysid -> why -> count
 
 
@@ -80,6 +82,7 @@ class SigningBridge:
         self.stats = BridgeStats()
         self.outer: socket.socket | None = None
         self.inner: dict[tuple[str, int], socket.socket] = {}
+        self.mavsdk_addr: dict[tuple[str, int], tuple[str, int]] = {}  # by vehicle address
         self.mavsdk_port = 0
         self._loop: asyncio.AbstractEventLoop | None = None
 
@@ -92,12 +95,14 @@ class SigningBridge:
         else:
             self.outer.bind((LOOPBACK if self.host in (LOOPBACK, "localhost") else "", 0))
         self._loop.add_reader(self.outer.fileno(), self._from_vehicles)
+        if self.mode == "udpout":
+            host = LOOPBACK if self.host == "localhost" else self.host
+            inner = self._inner_for((socket.gethostbyname(host), self.port))
+            assert inner is not None
+            return f"udpout://{LOOPBACK}:{inner.getsockname()[1]}"  # mavsdk's address learnt
         with _udp_socket() as probe:  # a free port for mavsdk's own udpin
             probe.bind((LOOPBACK, 0))
             self.mavsdk_port = probe.getsockname()[1]
-        if self.mode == "udpout":
-            host = LOOPBACK if self.host == "localhost" else self.host
-            self._inner_for((socket.gethostbyname(host), self.port))
         return f"udpin://{LOOPBACK}:{self.mavsdk_port}"
 
     def close(self) -> None:
@@ -110,6 +115,7 @@ class SigningBridge:
             sock.close()
         self.outer = None
         self.inner.clear()
+        self.mavsdk_addr.clear()
 
     def rejections(self, sysid: int) -> str:
         """How many packets of ``sysid`` were dropped, by reason ("" if none)."""
@@ -136,8 +142,11 @@ class SigningBridge:
             if inner is None:
                 self.stats.dropped_remotes += 1
                 continue
+            mavsdk = self.mavsdk_addr.get(addr)
+            if mavsdk is None:
+                continue  # udpout: mavsdk has not spoken yet, so its address is unknown
             try:
-                inner.send(good)
+                inner.sendto(good, mavsdk)
             except OSError:
                 pass  # mavsdk not bound yet: like a lost datagram
 
@@ -159,7 +168,8 @@ class SigningBridge:
             return None
         sock = _udp_socket()
         sock.bind((LOOPBACK, 0))
-        sock.connect((LOOPBACK, self.mavsdk_port))
+        if self.mode == "udpin":
+            self.mavsdk_addr[addr] = (LOOPBACK, self.mavsdk_port)
         self.inner[addr] = sock
         assert self._loop is not None
         self._loop.add_reader(sock.fileno(), self._from_mavsdk, addr, sock)
@@ -170,11 +180,15 @@ class SigningBridge:
     def _from_mavsdk(self, addr: tuple[str, int], sock: socket.socket) -> None:
         for _ in range(MAX_DATAGRAMS_PER_WAKE):
             try:
-                data = sock.recv(65535)
+                data, source = sock.recvfrom(65535)
             except (BlockingIOError, InterruptedError):
                 return
             except OSError:
                 continue  # ECONNREFUSED before mavsdk bound its port
+            known = self.mavsdk_addr.setdefault(addr, source)
+            if source != known or source[0] != LOOPBACK:
+                self.stats.foreign += 1  # only our mavsdk may have packets signed
+                continue
             packets = [self._signed(msg) for msg in _parse_datagram(self.plain, data)]
             out = b"".join(p for p in packets if p)
             if out and self.outer is not None:

@@ -323,10 +323,11 @@ class Station:
         timeout_s: float,
         connect_timeout_s: float = 20.0,
         signing_key: bytes | None = None,
+        message_timeout_s: float | None = None,
     ) -> bool:
-        """Connect (MAVLink 2 signed with ``signing_key`` if given), wait for every scenario
-        vehicle, then run until done or ``timeout_s`` wall seconds; True if every assigned task
-        completed."""
+        """Connect (MAVLink 2 signed with ``signing_key`` if given; ``message_timeout_s`` is
+        mavsdk's resend timeout, see gcs.link.Fleet), wait for every scenario vehicle, then run
+        until done or ``timeout_s`` wall seconds; True if every assigned task completed."""
         from mavsdk import log_subscribe
 
         log_subscribe(_quiet_mavsdk)
@@ -336,6 +337,7 @@ class Station:
             on_state=self._state,
             on_event=self._link,
             signing_key=signing_key,
+            message_timeout_s=message_timeout_s,
         )
         await self.fleet.start()
         try:

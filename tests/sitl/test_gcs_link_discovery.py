@@ -163,6 +163,18 @@ def test_a_malformed_url_is_refused_with_its_name(url):
         Fleet([url])
 
 
+@pytest.mark.parametrize("seconds", [0.0, -1.0, 61.0, float("nan")])
+def test_a_message_timeout_out_of_range_is_refused(seconds):
+    with pytest.raises(ValueError, match="message timeout"):
+        Fleet(message_timeout_s=seconds)
+
+
+@pytest.mark.parametrize("url", ["tcpout://127.0.0.1:5760", "serial:///dev/ttyUSB0:57600"])
+def test_signing_on_a_link_the_bridge_cannot_carry_is_refused(url):
+    with pytest.raises(ValueError, match="signing works on udpin:// and udpout://"):
+        Fleet([url], signing_key=bytes(32))
+
+
 def test_two_entity_ids_sharing_a_sysid_are_refused():
     assert vehicles.sysid_for(251) == 1
     with pytest.raises(ValueError, match="1 and 251 both map to MAVLink sysid 1"):

@@ -63,16 +63,18 @@ def test_a_refused_fence_names_the_vehicle_and_payload_items_go_up_with_the_rout
 
 
 @pytest.mark.timeout(30)
-def test_udpout_to_the_vehicles_own_port():
-    """The sim answers whoever talks to it, so a gcs can reach it with udpout to its port."""
+@pytest.mark.parametrize("signing_key", [None, bytes(range(32))], ids=["plain", "signed"])
+def test_udpout_to_the_vehicles_own_port(signing_key):
+    """The sim answers whoever talks to it, so a gcs can reach it with udpout to its port (the
+    signing bridge speaks first too, so a signed aircraft hears the gcs)."""
     unused = free_port()
 
     async def body():
-        with flying([aircraft(9)], unused, SPEEDUP) as runner:
+        with flying([aircraft(9)], unused, SPEEDUP, signing_key) as runner:
             url = f"udpout://127.0.0.1:{runner.ports[9]}"
-            async with Fleet([url], entity_ids=[9]) as fleet:
+            async with Fleet([url], entity_ids=[9], signing_key=signing_key) as fleet:
                 (v,) = await fleet.wait_for([9], timeout_s=10)
                 report = await fleet.fly(mission_command(9, [(0, 500)], [[]]), timeout_s=5)
-                return v.sysid, report.items
+                return v.sysid, report.items, runner.vehicles[0].link.stats.rx_rejected
 
-    assert run(body(), 25) == (9, 2)
+    assert run(body(), 25) == (9, 2, 0)

@@ -185,3 +185,29 @@ def test_replayed_and_stale_commands_are_ignored(signed_sim):
     assert sim.autopilot.mode == MODE_LOITER and sim.link.signer.stats.stale == 1
     # and the genuine client is not locked out by any of it
     assert gcs.command(MAV_CMD_DO_SET_MODE, MODE_FLAG, MODE_RTL) == mavlink.MAV_RESULT_ACCEPTED
+
+
+@pytest.mark.timeout(40)
+def test_the_bridge_signs_only_for_its_own_mavsdk():
+    """Another local process writing to the bridge's inner socket does not get its packets
+    signed: it would be a way to command the aircraft without the key."""
+    port = free_port()
+
+    async def body():
+        async with Fleet([f"udpin://127.0.0.1:{port}"], entity_ids=[5], signing_key=KEY) as fleet:
+            with flying([aircraft(5)], port, SPEEDUP, KEY) as runner:
+                await fleet.wait_for([5], timeout_s=10)
+                (bridge,) = fleet.bridges
+                (inner,) = bridge.inner.values()
+                intruder = mavlink.MAVLink(None, 245, 190)
+                with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+                    for _ in range(5):
+                        cmd = _mode_command(intruder, MODE_RTL)
+                        cmd.target_system = 5
+                        sock.sendto(cmd.pack(intruder), inner.getsockname())
+                        await asyncio.sleep(0.1)
+                await asyncio.sleep(0.5)
+                return bridge.stats.foreign, runner.vehicles[0].autopilot.mode
+
+    foreign, mode = run(body(), 30)
+    assert foreign == 5 and mode == MODE_LOITER
