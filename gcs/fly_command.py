@@ -17,9 +17,6 @@ from vehicles.signing import read_key
 
 DEMO = Path(__file__).resolve().parent / "demo" / "cfg_Demo.xml"
 DEMO_SPEEDUP = 10.0  # the demo's ~10 min of flight in about a minute
-# The simulated aircraft answer on loopback within milliseconds: resend a lost mission item or
-# command after 0.2 s instead of mavsdk's 0.5 s (kept for external vehicles on real links).
-LOOPBACK_MESSAGE_TIMEOUT_S = 0.2
 
 
 def free_udp_port() -> int:
@@ -124,13 +121,7 @@ def fly_scenario(
             specs = sim_specs(scenario)
             url = f"udpin://127.0.0.1:{port}"
             with SimProcess(specs, gcs_port=port, speedup=speedup, signing_key=signing_key):
-                flight = station.fly(
-                    [url],
-                    timeout_s,
-                    signing_key=signing_key,
-                    message_timeout_s=LOOPBACK_MESSAGE_TIMEOUT_S,
-                )
-                ok = asyncio.run(flight)
+                ok = asyncio.run(station.fly([url], timeout_s, signing_key=signing_key))
     finally:
         if log is not None:
             log.close()

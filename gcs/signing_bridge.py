@@ -1,7 +1,8 @@
 """MAVLink 2 signing on the gcs's UDP links.
 
 mavsdk 4.1 cannot sign: neither its Python binding nor its C library has a call to set a key. So
-with a key, each udpin/udpout link runs through this bridge on the gcs's asyncio loop:
+with a key, each udpin/udpout link runs through this bridge, in a thread of its own (so telemetry
+does not wait for the gcs's asyncio loop to be idle):
 
     vehicles ⇄ outer socket (the URL's address) ⇄ bridge ⇄ one inner socket per vehicle ⇄ mavsdk
 
@@ -15,8 +16,8 @@ gets udpout to the inner socket, so it speaks first, as a udpout gcs must.
 
 Public API:
     SigningBridge(url, key, link_id=0)   url: udpin://HOST:PORT or udpout://HOST:PORT
-        .open() -> str       bind, start serving on the running loop; the URL mavsdk should use
-        .close()
+        .open() -> str       bind, start the bridge thread; the URL mavsdk should use
+        .close()             stop the thread, close the sockets
         .stats               BridgeStats: passed, signed, unsignable, bad, rejected by sysid
         .signer              vehicles.signing.MessageSigner (its .stats count by reason)
         .rejections(sysid) -> str   "57 unsigned, 3 wrong key" or "" if none
@@ -25,10 +26,11 @@ Public API:
 
 from __future__ import annotations
 
-import asyncio
 import os
 import re
+import selectors
 import socket
+import threading
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -42,6 +44,7 @@ LOOPBACK = "127.0.0.1"
 MAX_REMOTES = 64
 MAX_DATAGRAMS_PER_WAKE = 256
 MARKER_V1, MARKER_V2 = 0xFE, 0xFD
+POLL_S = 0.1  # how soon the thread sees close()
 
 
 def signing_url_error(url: str) -> str | None:
@@ -84,35 +87,48 @@ class SigningBridge:
         self.inner: dict[tuple[str, int], socket.socket] = {}
         self.mavsdk_addr: dict[tuple[str, int], tuple[str, int]] = {}  # by vehicle address
         self.mavsdk_port = 0
-        self._loop: asyncio.AbstractEventLoop | None = None
+        self._selector = selectors.DefaultSelector()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
 
     def open(self) -> str:
-        """Bind the sockets and serve them on the running loop; returns mavsdk's URL."""
-        self._loop = asyncio.get_running_loop()
+        """Bind the sockets and start the bridge thread; returns mavsdk's URL."""
         self.outer = _udp_socket()
         if self.mode == "udpin":
             self.outer.bind((self.host, self.port))
         else:
             self.outer.bind((LOOPBACK if self.host in (LOOPBACK, "localhost") else "", 0))
-        self._loop.add_reader(self.outer.fileno(), self._from_vehicles)
+        self._selector.register(self.outer, selectors.EVENT_READ, self._from_vehicles)
         if self.mode == "udpout":
             host = LOOPBACK if self.host == "localhost" else self.host
             inner = self._inner_for((socket.gethostbyname(host), self.port))
             assert inner is not None
-            return f"udpout://{LOOPBACK}:{inner.getsockname()[1]}"  # mavsdk's address learnt
-        with _udp_socket() as probe:  # a free port for mavsdk's own udpin
-            probe.bind((LOOPBACK, 0))
-            self.mavsdk_port = probe.getsockname()[1]
-        return f"udpin://{LOOPBACK}:{self.mavsdk_port}"
+            url = f"udpout://{LOOPBACK}:{inner.getsockname()[1]}"  # mavsdk's address learnt
+        else:
+            with _udp_socket() as probe:  # a free port for mavsdk's own udpin
+                probe.bind((LOOPBACK, 0))
+                self.mavsdk_port = probe.getsockname()[1]
+            url = f"udpin://{LOOPBACK}:{self.mavsdk_port}"
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._serve, name="gcs-signing", daemon=True)
+        self._thread.start()
+        return url
+
+    def _serve(self) -> None:
+        while not self._stop.is_set():
+            for key, _ in self._selector.select(POLL_S):
+                key.data()
 
     def close(self) -> None:
-        """Stop serving and close every socket."""
+        """Stop the thread and close every socket."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5 * POLL_S + 1.0)
+            self._thread = None
         for sock in [self.outer, *self.inner.values()]:
-            if sock is None:
-                continue
-            if self._loop is not None and not self._loop.is_closed():
-                self._loop.remove_reader(sock.fileno())
-            sock.close()
+            if sock is not None:
+                self._selector.unregister(sock)
+                sock.close()
         self.outer = None
         self.inner.clear()
         self.mavsdk_addr.clear()
@@ -171,8 +187,7 @@ class SigningBridge:
         if self.mode == "udpin":
             self.mavsdk_addr[addr] = (LOOPBACK, self.mavsdk_port)
         self.inner[addr] = sock
-        assert self._loop is not None
-        self._loop.add_reader(sock.fileno(), self._from_mavsdk, addr, sock)
+        self._selector.register(sock, selectors.EVENT_READ, lambda: self._from_mavsdk(addr, sock))
         return sock
 
     # -- mavsdk → vehicles ------------------------------------------------------------------
