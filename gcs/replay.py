@@ -13,9 +13,9 @@ address. The local frame is centred, as ``load_scenario`` does, on the scenario'
 ``SendMessagesService`` lines, or every input if there are none).
 
 The services are deterministic except for one knob: the assignment's ``TimeBudget_ms`` cuts its
-search by wall time, so a plan that hit the budget (``"Optimal": false`` in the plan JSON) may be
-bettered or missed on a replay run at another speed. For exact replays of large problems, plan
-with ``TimeBudget_ms="0"`` and a ``NumberNodesMaximum`` bound.
+search by wall time. Where it did, the assignment service logged where ("AssignmentSearchCuts"
+ServiceStatus lines); the replay hands those cuts back to the rebuilt service, so its search stops
+at the same points and the plan is the same on any machine, at any speed.
 """
 
 from __future__ import annotations
@@ -26,6 +26,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from gcs.plan_record import PlanRecord
+from services.assignment.service import SEARCH_CUTS, AssignmentTreeBranchBoundService, parse_cuts
 from services.bus import BROADCAST, Bus
 from services.clock import Clock
 from services.context import ScenarioContext
@@ -120,6 +121,22 @@ class Replay:
         return self.responses() == logged_responses(self.lines)
 
 
+def search_cuts(lines: list[LogLine]) -> dict[int, list[tuple[int, float]]]:
+    """RequestID -> where the logged run's assignment search was cut by its time budget."""
+    out: dict[int, list[tuple[int, float]]] = {}
+    for x in lines:
+        if type(x.msg) is not cmasi.ServiceStatus or is_input(x):
+            continue
+        info = {kv.Key: kv.Value for kv in x.msg.Info}
+        if SEARCH_CUTS not in info:
+            continue
+        try:
+            out[int(info["RequestID"])] = parse_cuts(info[SEARCH_CUTS])
+        except (KeyError, ValueError):
+            raise ReplayError(f"line {x.number}: malformed {SEARCH_CUTS} status") from None
+    return out
+
+
 def _frame(inputs: list[LogLine]) -> LocalFrame:
     scenario_lines = [x for x in inputs if x.sender == SCENARIO_SENDER] or inputs
     points = [(p.Latitude, p.Longitude) for x in scenario_lines for p in _locations(x.msg)]
@@ -140,6 +157,10 @@ def replay(log_path: str | Path, scenario_path: str | Path | None = None) -> Rep
     bus = Bus(Clock())
     record = PlanRecord(bus)
     run = build(scenario, bus)
+    cuts = search_cuts(lines)
+    for svc in run.services:
+        if isinstance(svc, AssignmentTreeBranchBoundService):
+            svc.replay_cuts = dict(cuts)
     for x in inputs:
         if x.to == BROADCAST:
             bus.clock.call_at(x.t_ms, lambda x=x: bus.publish(x.msg, sender=x.sender))

@@ -21,6 +21,11 @@ greedy answer. What differs:
   search to finish);
 - ``node_limit > 0`` stops as the original does (once that many nodes exist and an assignment
   is known), 0 means no limit; ``time_budget_s`` bounds wall time via an injectable clock.
+
+The search is deterministic but for where its clock says time is up. ``Result.cuts`` records
+that: for each phase the budget ended, the count of clock readings at that moment and the phase's
+limit. ``CutClock(cuts)`` replays them, so the same search stops at the same points on any
+machine at any speed (``gcs replay`` uses it).
 """
 
 from __future__ import annotations
@@ -62,6 +67,26 @@ class Result:
     sequence: list[Assigned] = field(default_factory=list)
     routes: dict[int, list[Assigned]] = field(default_factory=dict)
     reason: str = ""
+    cuts: list[tuple[int, float]] = field(default_factory=list)  # (clock reading, limit s)
+
+
+class CutClock:
+    """A clock that replays recorded cuts: reading number ``n`` (counting from 1, as the search
+    counts) returns the limit of the last cut at or before ``n``, else 0, so each time check the
+    search makes gives the answer it gave when the cuts were recorded."""
+
+    def __init__(self, cuts: list[tuple[int, float]]) -> None:
+        self.cuts = sorted(cuts)
+        self.readings = 0
+
+    def __call__(self) -> float:
+        self.readings += 1
+        now = 0.0
+        for reading, limit in self.cuts:
+            if reading > self.readings:
+                break
+            now = limit
+        return now
 
 
 def solve(
@@ -92,7 +117,9 @@ class _Search:
         self.node_limit = node_limit
         self.budget = time_budget_s if time_budget_s and time_budget_s > 0 else None
         self.clock = time_source
-        self.t0 = time_source()
+        self.readings = 0
+        self.cuts: list[tuple[int, float]] = []
+        self.t0 = self._read()
         self.limit = self.budget
         self.local = LocalSearch(self.tb, self._out_of_time) if improve else None
         self.nodes = 0
@@ -109,9 +136,14 @@ class _Search:
         self.dive_nodes = 0
         self._info: dict[int, tuple[tuple[int, ...], int, int, list[list[float]]]] = {}
 
+    def _read(self) -> float:
+        self.readings += 1
+        return self.clock()
+
     def _out_of_time(self) -> bool:
-        if self.limit is not None and self.clock() - self.t0 >= self.limit:
-            self.stopped = self.stopped or ("time" if self.limit == self.budget else "phase")
+        if self.limit is not None and not self.stopped and self._read() - self.t0 >= self.limit:
+            self.stopped = "time" if self.limit == self.budget else "phase"
+            self.cuts.append((self.readings, self.limit))
         return self.stopped in ("time", "phase")
 
     def run(self) -> Result:
@@ -249,7 +281,7 @@ class _Search:
     # -- result ------------------------------------------------------------------------------
     def _result(self) -> Result:
         tb, inst = self.tb, self.tb.inst
-        seconds = self.clock() - self.t0
+        seconds = self._read() - self.t0
         res = Result(
             cost=None if self.best_routes is None else int(self.best),
             optimal=not self.stopped,
@@ -258,6 +290,7 @@ class _Search:
             greedy_cost=None if self.greedy is None else int(self.greedy),
             complete=self.complete,
             stopped=self.stopped,
+            cuts=list(self.cuts),
         )
         if self.best_routes is None:
             res.reason = self._why_none()

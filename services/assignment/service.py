@@ -3,6 +3,9 @@ branch and bound of :mod:`services.assignment.search`, publishes the TaskAssignm
 
 Wall time is the one thing this service reads besides messages: the search's time budget,
 through ``time_source`` (tests inject their own; the node limit is the deterministic control).
+A search the budget cut is followed by a ServiceStatus "AssignmentSearchCuts" naming the request
+and where the cuts fell; ``replay_cuts`` given back (gcs replay) makes a rerun stop at the same
+points, so its plan is the same however fast the machine.
 """
 
 from __future__ import annotations
@@ -14,12 +17,27 @@ from collections.abc import Callable
 from services.assignment.algebra import AlgebraError
 from services.assignment.costs import cost_function
 from services.assignment.problem import InputError, from_messages
-from services.assignment.search import Result, solve
+from services.assignment.search import CutClock, Result, solve
 from services.context import ScenarioContext
 from services.messages import cmasi, uxtask
 from services.service import Service, register
 
 NO_RESPONSE = "No UniqueAutomationResponse"
+SEARCH_CUTS = "AssignmentSearchCuts"
+
+
+def format_cuts(cuts: list[tuple[int, float]]) -> str:
+    """``reading:limit_s`` pairs, limits written exactly (repr), separated by spaces."""
+    return " ".join(f"{n}:{limit!r}" for n, limit in cuts)
+
+
+def parse_cuts(text: str) -> list[tuple[int, float]]:
+    """The inverse of format_cuts; ValueError on anything else."""
+    out = []
+    for part in text.split():
+        n, _, limit = part.partition(":")
+        out.append((int(n), float(limit)))
+    return out
 
 
 @register
@@ -30,7 +48,8 @@ class AssignmentTreeBranchBoundService(Service):
     problems are proven optimal well inside it; 0 = none).
 
     ``results`` holds one ``{"RequestID", "Cost", "Optimal", "Nodes", "Seconds"}`` per request
-    handled, in order, for the plan JSON (Cost is None when no assignment was found)."""
+    handled, in order, for the plan JSON (Cost is None when no assignment was found; Seconds is
+    wall time). ``replay_cuts`` {RequestID: cuts}: searches to stop where a logged run did."""
 
     TYPE_NAME = "AssignmentTreeBranchBoundService"
 
@@ -46,6 +65,7 @@ class AssignmentTreeBranchBoundService(Service):
         self.function = cost_function("MINMAX")
         self.budget_ms = 200
         self.results: list[dict] = []
+        self.replay_cuts: dict[int, list[tuple[int, float]]] = {}
         self.last_result: Result | None = None
         self._requests: dict[int, uxtask.UniqueAutomationRequest] = {}
         self._plans: dict[int, dict[int, uxtask.TaskPlanOptions]] = {}
@@ -101,9 +121,22 @@ class AssignmentTreeBranchBoundService(Service):
             self.status(cmasi.ServiceStatusType.Error, NO_RESPONSE, f"AssignmentTree: {exc}")
             return
         budget = self.budget_ms / 1000.0 if self.budget_ms else None
-        res = solve(inst, self.function, self.node_limit, budget, self.time_source)
+        clock = CutClock(self.replay_cuts[rid]) if rid in self.replay_cuts else self.time_source
+        t0 = time.perf_counter()
+        res = solve(inst, self.function, self.node_limit, budget, clock)
+        res.seconds = time.perf_counter() - t0
         self.last_result = res
         self._record(rid, res)
+        if res.cuts:
+            self.publish(
+                cmasi.ServiceStatus(
+                    StatusType=cmasi.ServiceStatusType.Information,
+                    Info=[
+                        cmasi.KeyValuePair(Key=SEARCH_CUTS, Value=format_cuts(res.cuts)),
+                        cmasi.KeyValuePair(Key="RequestID", Value=str(rid)),
+                    ],
+                )
+            )
         if res.cost is None:
             self.status(
                 cmasi.ServiceStatusType.Error,

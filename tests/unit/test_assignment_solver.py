@@ -9,7 +9,7 @@ from services.assignment.algebra import TaskComposition, mission_formula
 from services.assignment.costs import CUMULATIVE, MINMAX
 from services.assignment.instances import euclidean
 from services.assignment.problem import Instance, Option, build
-from services.assignment.search import solve
+from services.assignment.search import CutClock, solve
 
 
 def _instance(
@@ -168,3 +168,34 @@ def test_local_search_keeps_the_optimum_and_the_algebra() -> None:
     assert plain.optimal and polished.optimal and plain.cost == polished.cost
     assert polished.nodes <= plain.nodes
     assert sorted(a.task for a in polished.sequence) == list(range(100, 105))
+
+
+def _ticking(seconds_per_reading: float):
+    readings = itertools.count()
+    return lambda: next(readings) * seconds_per_reading
+
+
+def test_recorded_cuts_replay_the_same_search_however_fast_the_clock() -> None:
+    """A search cut by its budget records where; CutClock(cuts) stops it at the same points, while
+    a faster clock (a faster machine) without them searches further and ends elsewhere."""
+    differed = 0
+    for seed in (0, 1, 3):
+        inst = euclidean(2, 30, seed, lines=True, size_m=20_000)
+        slow = solve(inst, MINMAX, time_budget_s=0.05, time_source=_ticking(1e-4))
+        assert slow.stopped == "time" and [limit for _, limit in slow.cuts] == [
+            0.4 * 0.05,
+            0.8 * 0.05,
+            0.05,
+        ]
+        again = solve(inst, MINMAX, time_budget_s=0.05, time_source=CutClock(slow.cuts))
+        assert (again.cost, again.nodes, again.sequence) == (slow.cost, slow.nodes, slow.sequence)
+        assert again.cuts == slow.cuts
+        fast = solve(inst, MINMAX, time_budget_s=0.05, time_source=_ticking(1e-5))
+        differed += fast.sequence != slow.sequence
+    assert differed >= 2
+
+
+def test_a_search_the_budget_did_not_cut_records_no_cuts() -> None:
+    inst = euclidean(2, 5, 11)
+    res = solve(inst, MINMAX, time_budget_s=10.0)
+    assert res.optimal and res.cuts == []

@@ -12,9 +12,11 @@ import pytest
 
 from gcs.cli import main
 from gcs.replay import LogLine, is_input, read_log
+from services.assignment.service import SEARCH_CUTS, AssignmentTreeBranchBoundService
 from services.messages import cmasi, write_xml
+from tests.conftest import SCENARIOS
 
-CFG = Path("/work/shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg.xml")
+CFG = SCENARIOS / "openuxas/05_AssignTasks/AssignTasks_cfg.xml"
 
 
 MESSAGES = CFG.parent / "MessagesToSend"
@@ -34,8 +36,8 @@ def _plan(cfg: Path, log: Path, optimal: bool = False) -> list[dict]:
 
 @pytest.fixture(scope="module")
 def deterministic_cfg(tmp_path_factory) -> Path:
-    """05_AssignTasks with a node-limited assignment instead of its wall-time budget: a search
-    cut off by wall time can end differently on a busier machine, one cut off by nodes cannot."""
+    """05_AssignTasks with a node-limited assignment instead of its wall-time budget (the other
+    deterministic control)."""
     root = tmp_path_factory.mktemp("cfg")
     (root / "MessagesToSend").symlink_to(MESSAGES, target_is_directory=True)
     run_dir = root / "run"
@@ -69,6 +71,47 @@ def planned_folder(tmp_path_factory) -> tuple[Path, list[dict]]:
     )
     log = tmp_path_factory.mktemp("replay") / "folder.jsonl"
     return log, _plan(folder, log, optimal=True)
+
+
+@pytest.fixture(scope="module")
+def cut_cfg(tmp_path_factory) -> Path:
+    """05_AssignTasks with a 5 ms wall-time budget, so its search is cut by the clock."""
+    root = tmp_path_factory.mktemp("cut")
+    (root / "MessagesToSend").symlink_to(MESSAGES, target_is_directory=True)
+    (root / "run").mkdir()
+    text = CFG.read_text().replace('NumberNodesMaximum="0"', 'TimeBudget_ms="5"')
+    cfg = root / "run" / "cfg.xml"
+    cfg.write_text(text)
+    return cfg
+
+
+def _slow_machine(monkeypatch) -> None:
+    """The assignment service's clock as on a machine far slower than any real one: every time
+    check costs 1 ms."""
+    readings = iter(range(10**12))
+    clock = lambda: next(readings) * 1e-3  # noqa: E731
+    init = AssignmentTreeBranchBoundService.__init__
+    monkeypatch.setattr(init, "__defaults__", (*init.__defaults__[:-1], clock))
+
+
+def test_a_search_cut_by_wall_time_replays_exactly_on_a_slower_machine(
+    cut_cfg, tmp_path, capsys, monkeypatch
+):
+    log = tmp_path / "cut.jsonl"
+    responses = _plan(cut_cfg, log)
+    cut_lines = [ln for ln in log.read_text().splitlines() if SEARCH_CUTS in ln]
+    assert cut_lines, "the 5 ms budget should have cut the search"
+    _slow_machine(monkeypatch)
+    code, out = _replay_json(capsys, str(log), "--scenario", str(cut_cfg))
+    assert code == 0 and out["Reproduced"] is True
+    assert out["AutomationResponses"] == responses
+    # without the logged cuts, the slower machine's search ends sooner and plans otherwise
+    uncut = tmp_path / "uncut.jsonl"
+    uncut.write_text(
+        "".join(ln + "\n" for ln in log.read_text().splitlines() if SEARCH_CUTS not in ln)
+    )
+    code, out = _replay_json(capsys, str(uncut), "--scenario", str(cut_cfg))
+    assert code == 1 and out["Reproduced"] is False
 
 
 def _replay_json(capsys, *argv: str) -> tuple[int, dict]:
