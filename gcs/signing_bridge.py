@@ -26,6 +26,7 @@ Public API:
 
 from __future__ import annotations
 
+import logging
 import os
 import re
 import selectors
@@ -39,6 +40,7 @@ from vehicles.signing import MessageSigner
 os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
 
+log = logging.getLogger(__name__)
 UDP_URL = re.compile(r"^(udpin|udpout)://([A-Za-z0-9.\-]*):(\d{1,5})$")
 LOOPBACK = "127.0.0.1"
 MAX_REMOTES = 64
@@ -62,6 +64,7 @@ class BridgeStats:
     bad: int = 0  # undecodable packets from vehicles
     dropped_remotes: int = 0  # datagrams from more vehicle addresses than MAX_REMOTES
     foreign: int = 0  # datagrams on an inner socket from anyone but mavsdk (never signed)
+    errors: int = 0  # datagrams whose handling failed unexpectedly (logged, dropped)
     rejected: dict[int, Counter] = field(default_factory=dict)  # sysid -> why -> count
 
 
@@ -117,7 +120,11 @@ class SigningBridge:
     def _serve(self) -> None:
         while not self._stop.is_set():
             for key, _ in self._selector.select(POLL_S):
-                key.data()
+                try:
+                    key.data()
+                except Exception as exc:  # one bad datagram must not end the link
+                    self.stats.errors += 1
+                    log.warning("signing bridge %s: datagram dropped: %s", self.url, exc)
 
     def close(self) -> None:
         """Stop the thread and close every socket."""
