@@ -306,16 +306,20 @@ class Station:
     async def _pace_telemetry(self) -> None:
         """At a high speed-up ask for position, attitude and HUD every ``speedup / 40`` sim
         seconds, so each vehicle sends about 40 samples per wall second, which the station
-        keeps up with; new current waypoints still arrive at once (MISSION_CURRENT)."""
+        keeps up with; new current waypoints still arrive at once (MISSION_CURRENT). Only an
+        optimisation: a vehicle that does not answer is asked twice, then flown at its rates."""
         interval_s = self.clock.speedup / TELEMETRY_WALL_HZ
         if interval_s <= DEFAULT_INTERVAL_S:
             return
         for link in self.fleet.vehicles.values():
             for msg_id in (33, 30, 74):  # GLOBAL_POSITION_INT, ATTITUDE, VFR_HUD
                 try:
-                    await link.command_long(511, msg_id, interval_s * 1e6, timeout_s=5.0)
+                    await link.command_long(
+                        511, msg_id, interval_s * 1e6, timeout_s=3.0, attempts=2
+                    )
                 except LinkError as exc:
                     self.errors.append(f"telemetry rate for {link.name}: {exc}")
+                    self._event(f"telemetry rate for {link.name} not set: {exc}", "WARN")
 
     async def fly(
         self,
@@ -327,7 +331,8 @@ class Station:
     ) -> bool:
         """Connect (MAVLink 2 signed with ``signing_key`` if given; ``message_timeout_s`` is
         mavsdk's resend timeout, see gcs.link.Fleet), wait for every scenario vehicle, then run
-        until done or ``timeout_s`` wall seconds; True if every assigned task completed."""
+        until done; at most ``connect_timeout_s + timeout_s`` wall seconds in all. True if every
+        assigned task completed."""
         from mavsdk import log_subscribe
 
         log_subscribe(_quiet_mavsdk)
@@ -341,10 +346,10 @@ class Station:
         )
         await self.fleet.start()
         try:
+            deadline = time.monotonic() + connect_timeout_s + timeout_s
             await self.fleet.wait_for(list(self.vehicles), connect_timeout_s)
             await self._pace_telemetry()
             self.clock.resync()  # scenario time starts now, as the sims' clocks just did
-            deadline = time.monotonic() + timeout_s
             while not self.finished():
                 if time.monotonic() > deadline:
                     self._event(f"timeout after {timeout_s:g} s wall ({self._done_text()})", "WARN")

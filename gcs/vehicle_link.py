@@ -319,8 +319,11 @@ class VehicleLink:
             await asyncio.sleep(0.01)
         return self.assembler.in_mission_mode
 
-    async def command_long(self, command: int, *params: float, timeout_s: float = 10.0) -> None:
-        """Send a COMMAND_LONG (params 1..7, missing ones 0) and require MAV_RESULT_ACCEPTED."""
+    async def command_long(
+        self, command: int, *params: float, timeout_s: float = 10.0, attempts: int = ATTEMPTS
+    ) -> None:
+        """Send a COMMAND_LONG (params 1..7, missing ones 0) and require MAV_RESULT_ACCEPTED;
+        a transient failure is tried again, up to ``attempts`` times in all."""
         p = [float(x) for x in params] + [0.0] * (7 - len(params))
         fields = {"target_system": self.sysid, "target_component": 1, "command": command}
         fields.update({f"param{i + 1}": (0.0 if math.isnan(v) else v) for i, v in enumerate(p)})
@@ -332,7 +335,7 @@ class VehicleLink:
             fields_json=json.dumps(fields),
         )
         ack = await self._retry(
-            f"command {command}", lambda: self._direct.send_command(msg), timeout_s
+            f"command {command}", lambda: self._direct.send_command(msg), timeout_s, attempts
         )
         result = json.loads(ack.fields_json or "{}").get("result")
         if result != MAV_RESULT_ACCEPTED:

@@ -94,8 +94,7 @@ def test_assign_tasks_flown_signed_to_all_tasks_complete(tmp_path):
         timeout_s=300,
         log_path=str(log),
         rrd=str(tmp_path / "05.rrd"),
-        quiet=True,
-        signing_key=key_from_text("05 signing passphrase"),
+        signing_key=key_from_text("05 signing passphrase"),  # events on stderr: shown on failure
     )
     _check_flight(station, ok, tmp_path / "05.rrd")
     (bridge,) = station.fleet.bridges
