@@ -199,6 +199,8 @@ class Fleet:
                 await asyncio.wait_for(
                     self._mavsdk.add_any_connection(self._through_bridge(url, index)), timeout_s
                 )
+                if self.signing_key is not None:
+                    self.bridges[-1].start()  # mavsdk holds its port now
         except TimeoutError:
             await self.close()
             raise LinkError(

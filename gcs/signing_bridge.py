@@ -16,7 +16,8 @@ gets udpout to the inner socket, so it speaks first, as a udpout gcs must.
 
 Public API:
     SigningBridge(url, key, link_id=0)   url: udpin://HOST:PORT or udpout://HOST:PORT
-        .open() -> str       bind, start the bridge thread; the URL mavsdk should use
+        .open() -> str       bind; the URL mavsdk should use (give it to mavsdk, then start())
+        .start()             start the bridge thread
         .close()             stop the thread, close the sockets
         .stats               BridgeStats: passed, signed, unsignable, bad, rejected by sysid
         .signer              vehicles.signing.MessageSigner (its .stats count by reason)
@@ -95,7 +96,9 @@ class SigningBridge:
         self._thread: threading.Thread | None = None
 
     def open(self) -> str:
-        """Bind the sockets and start the bridge thread; returns mavsdk's URL."""
+        """Bind the sockets; returns mavsdk's URL. Serving starts with start(), once mavsdk has
+        bound its port: no inner socket is bound before that, so none can take the port that
+        was free for mavsdk (vehicles' packets wait in the socket buffer meanwhile)."""
         self.outer = _udp_socket()
         if self.mode == "udpin":
             self.outer.bind((self.host, self.port))
@@ -112,10 +115,15 @@ class SigningBridge:
                 probe.bind((LOOPBACK, 0))
                 self.mavsdk_port = probe.getsockname()[1]
             url = f"udpin://{LOOPBACK}:{self.mavsdk_port}"
+        return url
+
+    def start(self) -> None:
+        """Serve the sockets in the bridge thread."""
+        if self._thread is not None:
+            return
         self._stop.clear()
         self._thread = threading.Thread(target=self._serve, name="gcs-signing", daemon=True)
         self._thread.start()
-        return url
 
     def _serve(self) -> None:
         while not self._stop.is_set():

@@ -353,6 +353,8 @@ class Station:
             while not self.finished():
                 if time.monotonic() > deadline:
                     self._event(f"timeout after {timeout_s:g} s wall ({self._done_text()})", "WARN")
+                    for bridge in self.fleet.bridges:
+                        self._event(f"signing bridge {bridge.url}: {bridge.stats}", "WARN")
                     return False
                 self.bus.run_until(self.clock.wall_ms())
                 await asyncio.sleep(0.005)

@@ -95,6 +95,7 @@ def test_a_failing_datagram_handler_does_not_end_the_bridge_thread(monkeypatch):
 
     monkeypatch.setattr(bridge, "_verified", broken)
     bridge.open()
+    bridge.start()
     try:
         with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
             for _ in range(3):
