@@ -98,6 +98,7 @@ class Station:
         self.progress = Progress()
         self.link_events: list[LinkEvent] = []
         self.errors: list[str] = []
+        self.warnings: list[str] = []  # what went wrong without stopping the flight
         self.fleet: Fleet | None = None
         self._wpm = {s.vehicle_id for s in self.run.services if getattr(s, "TYPE_NAME", "") == WPM}
         self._region_of: dict[int, int] = {}
@@ -318,7 +319,7 @@ class Station:
                         511, msg_id, interval_s * 1e6, timeout_s=3.0, attempts=2
                     )
                 except LinkError as exc:
-                    self.errors.append(f"telemetry rate for {link.name}: {exc}")
+                    self.warnings.append(f"telemetry rate for {link.name}: {exc}")
                     self._event(f"telemetry rate for {link.name} not set: {exc}", "WARN")
 
     async def fly(
