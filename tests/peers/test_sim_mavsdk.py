@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import socket
 import threading
+import time
 
 import pytest
 
@@ -79,6 +80,10 @@ def test_mavsdk_uploads_downloads_arms_starts_and_sees_progress_to_the_end():
             assert tel.armed()
             mr.start_mission()
             assert done.wait(60.0), f"progress stopped at {progress[-3:]}"
+            # mavsdk updates its finished flag from the same MISSION_CURRENT, maybe a little later
+            deadline = time.monotonic() + 5.0
+            while not mr.is_mission_finished() and time.monotonic() < deadline:
+                time.sleep(0.05)
             assert mr.is_mission_finished()
             assert tel.flight_mode() == FlightMode.MISSION  # ArduPlane AUTO decoded by mavsdk
             assert proc.popen.poll() is None  # the vehicle is alive until we stop it
