@@ -194,6 +194,7 @@ class Fleet:
             _set_message_timeout(self._mavsdk, self.message_timeout_s)
         loop = asyncio.get_running_loop()
         self._tasks.append(loop.create_task(self._discover(), name="gcs-discover"))
+        self.bridges = []  # a restart opens new ones; the closed ones keep their counts till then
         try:
             for index, url in enumerate(self.urls):
                 await asyncio.wait_for(
@@ -214,8 +215,6 @@ class Fleet:
     def _through_bridge(self, url: str, index: int) -> str:
         if self.signing_key is None:
             return url
-        if index == 0:
-            self.bridges.clear()  # a restart opens new ones
         bridge = SigningBridge(url, self.signing_key, link_id=index)
         self.bridges.append(bridge)
         return bridge.open()

@@ -144,6 +144,7 @@ class SigningBridge:
             if sock is not None:
                 self._selector.unregister(sock)
                 sock.close()
+        self._selector.close()
         self.outer = None
         self.inner.clear()
         self.mavsdk_addr.clear()

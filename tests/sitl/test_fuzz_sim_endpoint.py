@@ -10,9 +10,6 @@ import time
 import pytest
 from test_sim_client import Gcs, mavlink, square
 
-import vehicles
-from sim.runner import SimRunner
-
 DATAGRAMS = 2000
 SEED = 7
 
@@ -59,19 +56,6 @@ def _mutate(rng: random.Random, packet: bytes, pool: list[bytes]) -> bytes:
         bad[-1] ^= 0xFF
         buf += bad
     return bytes(buf)
-
-
-@pytest.fixture
-def rig():
-    gcs = Gcs()
-    runner = SimRunner([vehicles.default_spec(4)], gcs_port=gcs.port, speedup=30.0)
-    runner.start()
-    try:
-        gcs.connect()
-        yield runner, gcs, runner.vehicles[0]
-    finally:
-        runner.stop()
-        gcs.close()
 
 
 @pytest.mark.timeout(90)

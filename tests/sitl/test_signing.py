@@ -119,14 +119,12 @@ def signed_sim():
     """A signed aircraft and a pymavlink client holding the key, connected to it."""
     gcs = Gcs()
     MessageSigner(KEY).install(gcs.mav)
-    runner = flying([aircraft(6)], gcs.port, 30.0, KEY)
-    sim = runner.__enter__().vehicles[0]
     try:
-        gcs.connect()
-        assert gcs.log[0].get_signed()
-        yield gcs, sim
+        with flying([aircraft(6)], gcs.port, 30.0, KEY) as runner:
+            gcs.connect()
+            assert gcs.log[0].get_signed()
+            yield gcs, runner.vehicles[0]
     finally:
-        runner.__exit__(None, None, None)
         gcs.close()
 
 

@@ -10,25 +10,9 @@ import random
 import time
 
 import pytest
-from test_sim_client import Gcs, mavlink, square
-
-import vehicles
-from sim.runner import SimRunner
+from test_sim_client import mavlink, square
 
 ACCEPTED = mavlink.MAV_MISSION_ACCEPTED
-
-
-@pytest.fixture
-def rig():
-    gcs = Gcs()
-    runner = SimRunner([vehicles.default_spec(4)], gcs_port=gcs.port, speedup=30.0)
-    runner.start()
-    try:
-        gcs.connect()
-        yield runner, gcs, runner.vehicles[0]
-    finally:
-        runner.stop()
-        gcs.close()
 
 
 def _items(v, n=4):
