@@ -1,7 +1,6 @@
 """`gcs fly` end to end: the services plan, the gcs uploads over MAVLink UDP, the simulated
 aircraft fly, telemetry drives the tasks to Active then Completed; the recording verifies.
-Signed flights are in test_signing.py (one aircraft) and the MAVProxy peer test: two signed
-aircraft at a high speed-up still lose command ACKs now and then (see issue 7's notes)."""
+05_AssignTasks is flown with MAVLink 2 signing on both ends, the demo without."""
 
 import shutil
 import subprocess
@@ -15,6 +14,7 @@ from gcs.station import min_clearance_m
 from services.messages import cmasi
 from services.scenario import load_scenario
 from tests.conftest import ROOT, SCENARIOS
+from vehicles.signing import key_from_text
 
 DEMO = ROOT / "gcs/demo/cfg_Demo.xml"
 ASSIGN = SCENARIOS / "openuxas/05_AssignTasks/AssignTasks_cfg.xml"
@@ -86,16 +86,20 @@ def test_demo_flown_to_all_tasks_complete_with_recording(tmp_path):
 
 
 @pytest.mark.timeout(400)
-def test_assign_tasks_flown_to_all_tasks_complete(tmp_path):
+def test_assign_tasks_flown_signed_to_all_tasks_complete(tmp_path):
     log = tmp_path / "bus.jsonl"
     station, ok = fly_scenario(
         load_scenario(ASSIGN),
         speedup=150,
         timeout_s=300,
         log_path=str(log),
-        rrd=str(tmp_path / "05.rrd"),  # events on stderr: shown on failure
+        rrd=str(tmp_path / "05.rrd"),
+        signing_key=key_from_text("05 signing passphrase"),  # events on stderr: shown on failure
     )
     _check_flight(station, ok, tmp_path / "05.rrd")
+    (bridge,) = station.fleet.bridges
+    assert bridge.stats.passed > 1000 and bridge.stats.signed > 100
+    assert bridge.stats.rejected == {} and bridge.stats.unsignable == 0
     assert (
         sorted(station.progress.completed) == [1, 2, 3, 4, 6]
         or len(station.progress.completed) == 5

@@ -4,7 +4,9 @@
 
 For each speed-up, in one run: wall seconds until every task is complete (or that it did not
 complete), the sim-time/wall-time ratio achieved, and the telemetry → EntityState latency on the
-bus (scenario ms between a sample's own time and the moment its AirVehicleState is published).
+bus (scenario ms between a sample's own time and the moment its AirVehicleState is published),
+and the MAVLink messages per wall second the gcs read from each vehicle (the station paces the
+streams at a speed-up, see gcs.station.PACED_STREAMS).
 The highest speed-up that still completes is reported last. Nothing here is asserted by tests.
 """
 
@@ -27,8 +29,9 @@ ASSIGN = ROOT.parent / "shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg
 
 def one(
     speedup: float, timeout_s: float, signing_key: bytes | None = None
-) -> tuple[bool, float, float, list[int]]:
-    """Fly 05 once: (all tasks done, wall s, sim s, sorted telemetry latencies in ms)."""
+) -> tuple[bool, float, float, list[int], float]:
+    """Fly 05 once: (all tasks done, wall s, sim s, sorted telemetry latencies in ms, messages
+    read per wall second per vehicle)."""
     t0 = time.perf_counter()
     station, ok = fly_scenario(
         load_scenario(ASSIGN),
@@ -40,7 +43,9 @@ def one(
     wall = time.perf_counter() - t0
     sim_s = station.clock.now_ms() / 1000.0
     latency = sorted(x for rec in station.vehicles.values() for x in rec.latency_ms[10:])
-    return ok, wall, sim_s, latency
+    links = list(station.fleet.vehicles.values()) if station.fleet else []
+    rate = sum(v.messages for v in links) / wall / max(len(links), 1)
+    return ok, wall, sim_s, latency, rate
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -49,15 +54,17 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--timeout", type=float, default=400.0, help="wall seconds per flight")
     args = ap.parse_args(argv)
     best = None
-    print(f"{'speed-up':>8} {'done':>5} {'wall s':>7} {'sim s':>7} {'sim/wall':>8} "
-          f"{'lat mean':>8} {'lat p95':>8} {'lat max':>8}  (latency in scenario ms)")  # fmt: skip
+    print(
+        f"{'speed-up':>8} {'done':>5} {'wall s':>7} {'sim s':>7} {'sim/wall':>8} "
+        f"{'lat mean':>8} {'lat p95':>8} {'lat max':>8} {'msg/s':>6}  (latency: scenario ms)"
+    )
     for x in (float(v) for v in args.speedups.split(",")):
-        ok, wall, sim_s, lat = one(x, args.timeout)
+        ok, wall, sim_s, lat, rate = one(x, args.timeout)
         mean = statistics.fmean(lat) if lat else float("nan")
         p95 = lat[int(0.95 * (len(lat) - 1))] if lat else float("nan")
         print(
             f"{x:>8g} {'yes' if ok else 'NO':>5} {wall:>7.1f} {sim_s:>7.0f} {sim_s / wall:>8.1f} "
-            f"{mean:>8.0f} {p95:>8.0f} {max(lat, default=0):>8}",
+            f"{mean:>8.0f} {p95:>8.0f} {max(lat, default=0):>8} {rate:>6.0f}",
             flush=True,
         )
         if ok:

@@ -5,8 +5,12 @@
 Per packet (one run, same messages): pymavlink parsing unsigned packets (the reference) vs
 parsing + verifying signed ones with vehicles.signing, and packing unsigned vs packing + signing;
 then the gcs's signing bridge (gcs.signing_bridge) verifying vehicle telemetry and re-signing
-mavsdk's packets, in packets per second. Then 05_AssignTasks flown by two aircraft unsigned and
-signed at the same speed-up: wall seconds, sim/wall and telemetry latency, with their ratios.
+mavsdk's packets, in packets per second. Then command round trips to the two 05_AssignTasks
+aircraft at the speed-up, straight after discovery while they still stream at their own rates
+(2,400 messages per wall second each at 150x), unsigned and signed: commands answered of those
+sent, one attempt each. Then 05_AssignTasks flown by the two aircraft unsigned and signed at the
+same speed-up: wall seconds, sim/wall, telemetry latency and messages read per second per
+vehicle, with the ratios.
 Nothing here is asserted by tests.
 """
 
@@ -26,7 +30,7 @@ os.environ["MAVLINK20"] = "1"
 from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
 
 from gcs.signing_bridge import SigningBridge  # noqa: E402
-from tools.bench.fly import one  # noqa: E402
+from tools.bench.fly import ASSIGN, one  # noqa: E402
 from vehicles.signing import MessageSigner, key_from_text  # noqa: E402
 
 KEY = key_from_text("benchmark passphrase")
@@ -104,17 +108,61 @@ def flights(speedup: float, timeout_s: float) -> None:
     print(f"05_AssignTasks, 2 aircraft, {speedup:g}x: unsigned vs signed")
     rows = {}
     for name, key in (("unsigned", None), ("signed", KEY)):
-        ok, wall, sim_s, lat = one(speedup, timeout_s, key)
+        ok, wall, sim_s, lat, rate = one(speedup, timeout_s, key)
         mean = statistics.fmean(lat) if lat else float("nan")
         rows[name] = (wall, mean)
         done = "all tasks" if ok else "NOT ALL TASKS"
         print(
             f"  {name:>8}: {done} in {wall:.1f} s wall, sim/wall {sim_s / wall:.1f}, "
-            f"latency mean {mean:.0f} scenario ms",
+            f"latency mean {mean:.0f} scenario ms, {rate:.0f} messages/s per vehicle",
             flush=True,
         )
     (w0, l0), (w1, l1) = rows["unsigned"], rows["signed"]
     print(f"  ratio signed / unsigned: wall {w1 / w0:.3f}, latency {l1 / l0:.2f}")
+
+
+async def _round_trips(speedup: float, key: bytes | None, per_vehicle: int) -> tuple[int, int]:
+    from gcs.fly_command import free_udp_port
+    from gcs.link import Fleet, LinkError
+    from gcs.scenario_vehicles import sim_specs
+    from services.scenario import load_scenario
+    from sim.runner import SimProcess
+
+    port = free_udp_port()
+    answered = sent = 0
+    with SimProcess(
+        sim_specs(load_scenario(ASSIGN)), gcs_port=port, speedup=speedup, signing_key=key
+    ):
+        fleet = Fleet([f"udpin://127.0.0.1:{port}"], entity_ids=[1, 2], signing_key=key)
+        await fleet.start()
+        try:
+            await fleet.wait_for([1, 2], 20)
+            for _ in range(per_vehicle):
+                for link in fleet.vehicles.values():
+                    sent += 1
+                    try:  # GLOBAL_POSITION_INT at its default: changes nothing
+                        await link.command_long(511, 33, 250_000, timeout_s=3.0, attempts=1)
+                        answered += 1
+                    except LinkError:
+                        pass
+        finally:
+            await fleet.close()
+    return answered, sent
+
+
+def commands(speedup: float, sessions: int, per_vehicle: int = 5) -> None:
+    import asyncio
+
+    from mavsdk import log_subscribe
+
+    log_subscribe(lambda *_: True)
+    print(f"command round trips, 2 aircraft at {speedup:g}x, {sessions} sessions")
+    for name, key in (("unsigned", None), ("signed", KEY)):
+        answered = sent = 0
+        for _ in range(sessions):
+            a, n = asyncio.run(_round_trips(speedup, key, per_vehicle))
+            answered, sent = answered + a, sent + n
+        print(f"  {name:>8}: {answered} of {sent} commands answered", flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -122,10 +170,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--packets", type=int, default=20000)
     ap.add_argument("--speedup", type=float, default=150.0)
     ap.add_argument("--timeout", type=float, default=400.0, help="wall seconds per flight")
+    ap.add_argument("--sessions", type=int, default=6, help="sessions of command round trips")
     ap.add_argument("--no-flight", action="store_true", help="per-packet figures only")
     args = ap.parse_args(argv)
     per_packet(args.packets)
     if not args.no_flight:
+        commands(args.speedup, args.sessions)
         flights(args.speedup, args.timeout)
     return 0
 
