@@ -115,7 +115,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
     import vehicles
     from gcs.scenario_vehicles import sim_specs
     from sim.runner import serve
-    from vehicles.signing import read_key
+    from vehicles.signing import read_key_option
 
     if (args.scenario is None) == (not args.vehicle):
         raise CliError("give either a SCENARIO or --vehicle FILE…, not both or neither")
@@ -123,7 +123,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
         specs = [vehicles.load(f) for f in args.vehicle]
     else:
         specs = sim_specs(load_scenario(args.scenario))
-    key = None if args.signing_key is None else read_key(args.signing_key)
+    key = read_key_option(args.signing_key)
     return serve(specs, args.port, args.speedup, args.duration, prog="gcs sim", signing_key=key)
 
 

@@ -13,7 +13,7 @@ from gcs.scenario_vehicles import sim_specs
 from gcs.station import Station, min_clearance_m
 from services.messages import cmasi
 from services.scenario import Scenario, load_scenario
-from vehicles.signing import read_key
+from vehicles.signing import read_key_option
 
 DEMO = Path(__file__).resolve().parent / "demo" / "cfg_Demo.xml"
 DEMO_SPEEDUP = 10.0  # the demo's ~10 min of flight in about a minute
@@ -141,12 +141,6 @@ def report(station: Station, ok: bool, as_json: bool) -> int:
     return 0 if ok else 1
 
 
-def signing_key_of(args) -> bytes | None:
-    """The key of ``--signing-key FILE``, read before anything starts (SigningKeyError)."""
-    path = getattr(args, "signing_key", None)
-    return None if path is None else read_key(path)
-
-
 def run_fly(args) -> int:
     scenario = load_scenario(args.scenario)
     station, ok = fly_scenario(
@@ -157,7 +151,7 @@ def run_fly(args) -> int:
         rrd=args.rrd,
         serve=args.serve,
         quiet=args.json,
-        signing_key=signing_key_of(args),
+        signing_key=read_key_option(args.signing_key),  # before anything starts
     )
     return report(station, ok, args.json)
 
@@ -176,7 +170,7 @@ def run_connect(args) -> int:
         serve=args.serve,
         urls=urls,
         quiet=args.json,
-        signing_key=signing_key_of(args),
+        signing_key=read_key_option(args.signing_key),  # before anything starts
     )
     return report(station, ok, args.json)
 

@@ -20,7 +20,7 @@ from pathlib import Path
 import vehicles
 from sim.vehicle import SimVehicle
 from vehicles import VehicleError, VehicleSpec
-from vehicles.signing import SigningKeyError, read_key
+from vehicles.signing import SigningKeyError, read_key_option
 
 READY_PREFIX = "SIM READY"
 
@@ -190,7 +190,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         specs = [vehicles.load(f) for f in args.vehicle]
-        key = None if args.signing_key is None else read_key(args.signing_key)
+        key = read_key_option(args.signing_key)
     except (VehicleError, SigningKeyError) as exc:
         return _fail(str(exc))
     return serve(specs, args.port, args.speedup, args.duration, signing_key=key)

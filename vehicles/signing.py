@@ -11,6 +11,7 @@ Public API:
                                     any other text is a passphrase hashed with SHA-256 (what
                                     MAVProxy's `signing setup` and QGroundControl do);
                                     SigningKeyError (a ValueError) naming the file otherwise
+    read_key_option(path | None)    read_key for an optional --signing-key: None without a file
     key_from_text(text) -> bytes    the same rule for a string
     timestamp_now(now_s) -> int     the signing clock: 10 us ticks since 2015-01-01 UTC
     MessageSigner(key, link_id=0, clock=time.time)
@@ -71,6 +72,11 @@ def read_key(path: str | Path) -> bytes:
         ) from None
     except SigningKeyError:
         raise SigningKeyError(f"signing key {path}: the file is empty") from None
+
+
+def read_key_option(path: str | Path | None) -> bytes | None:
+    """The key of an optional ``--signing-key FILE``; None when none was given."""
+    return None if path is None else read_key(path)
 
 
 def timestamp_now(now_s: float) -> int:
