@@ -20,7 +20,7 @@ from gcs.link import Fleet, LinkError, LinkEvent, UploadReport, link_status
 from gcs.mission_items import fence_items
 from gcs.plan_outputs import World
 from gcs.plan_record import PlanRecord
-from gcs.vehicle_link import VehicleLink
+from gcs.stream_pacing import pace_streams
 from services.bus import BROADCAST, Bus, Envelope
 from services.clock import WallClock
 from services.messages import cmasi, uxtask
@@ -28,23 +28,6 @@ from services.runner import build
 from services.scenario import Scenario
 
 WPM = "WaypointPlanManagerService"
-#: At a high speed-up, the streams the station paces: message id -> (the vehicle's own default
-#: interval in its seconds, the wall rate asked for). Position and attitude drive the tasks and the
-#: display, so they keep 40 per wall second; status messages need a few (MISSION_CURRENT and
-#: HEARTBEAT are also sent at once on a change). Ordered by volume: the biggest streams go first.
-PACED_STREAMS = {
-    33: (0.25, 40.0),  # GLOBAL_POSITION_INT
-    30: (0.25, 40.0),  # ATTITUDE
-    74: (0.5, 40.0),  # VFR_HUD
-    0: (1.0, 4.0),  # HEARTBEAT
-    1: (1.0, 4.0),  # SYS_STATUS
-    2: (1.0, 4.0),  # SYSTEM_TIME
-    42: (1.0, 4.0),  # MISSION_CURRENT
-    147: (1.0, 4.0),  # BATTERY_STATUS
-    162: (1.0, 4.0),  # FENCE_STATUS
-    245: (1.0, 4.0),  # EXTENDED_SYS_STATE (mavsdk asks for it at 1 Hz)
-    242: (5.0, 1.0),  # HOME_POSITION
-}
 
 
 class _Done:
@@ -321,24 +304,16 @@ class Station:
         return any(rec.response is None for rec in getattr(arv, "records", []))
 
     async def _pace_telemetry(self) -> None:
-        """At a high speed-up a vehicle streaming at its own rates in sim time sends thousands of
-        messages per wall second (16 per sim second at 150x: 2,400), more than the station (and
-        a signing bridge) can read without falling behind; so each paced stream is asked for at
-        its wall rate (PACED_STREAMS) where that is slower than the default. Only an
-        optimisation: a vehicle that does not answer is asked twice, then flown at its rates."""
-        await asyncio.gather(*(self._pace(link) for link in self.fleet.vehicles.values()))
-
-    async def _pace(self, link: VehicleLink) -> None:
-        for msg_id, (default_s, wall_hz) in PACED_STREAMS.items():
-            interval_s = self.clock.speedup / wall_hz
-            if interval_s <= default_s:
-                continue
-            try:
-                await link.command_long(511, msg_id, interval_s * 1e6, timeout_s=3.0, attempts=2)
-            except LinkError as exc:
+        """At a high speed-up ask every vehicle for its streams at wall rates (gcs.stream_pacing).
+        Only an optimisation: a vehicle that does not answer is a warning and flies on at its
+        own rates."""
+        links = list(self.fleet.vehicles.values())
+        speedup = self.clock.speedup
+        errors = await asyncio.gather(*(pace_streams(link, speedup) for link in links))
+        for link, exc in zip(links, errors, strict=True):
+            if exc is not None:
                 self.warnings.append(f"telemetry rate for {link.name}: {exc}")
                 self._event(f"telemetry rate for {link.name} not set: {exc}", "WARN")
-                return  # the vehicle does not answer: do not wait for every stream in turn
 
     async def fly(
         self,

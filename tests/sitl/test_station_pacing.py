@@ -8,7 +8,8 @@ import pytest
 from gcs_link_support import aircraft, flying, free_port, run
 
 from gcs.link import Fleet
-from gcs.station import PACED_STREAMS, Station
+from gcs.station import Station
+from gcs.stream_pacing import PACED_STREAMS
 from services.scenario import load_scenario
 from sim.telemetry import DEFAULT_INTERVALS, EXTENDED_SYS_STATE
 from tests.conftest import SCENARIOS

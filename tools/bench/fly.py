@@ -6,7 +6,7 @@ For each speed-up, in one run: wall seconds until every task is complete (or tha
 complete), the sim-time/wall-time ratio achieved, and the telemetry → EntityState latency on the
 bus (scenario ms between a sample's own time and the moment its AirVehicleState is published),
 and the MAVLink messages per wall second the gcs read from each vehicle (the station paces the
-streams at a speed-up, see gcs.station.PACED_STREAMS).
+streams at a speed-up, see gcs.stream_pacing).
 The highest speed-up that still completes is reported last. Nothing here is asserted by tests.
 """
 
