@@ -17,6 +17,7 @@ Nothing here is asserted by tests.
 from __future__ import annotations
 
 import argparse
+import asyncio
 import os
 import statistics
 import sys
@@ -27,9 +28,15 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 os.environ["MAVLINK20"] = "1"
 
+from mavsdk import log_subscribe  # noqa: E402
 from pymavlink.dialects.v20 import ardupilotmega as mavlink  # noqa: E402
 
+from gcs.fly_command import free_udp_port  # noqa: E402
+from gcs.link import Fleet, LinkError  # noqa: E402
+from gcs.scenario_vehicles import sim_specs  # noqa: E402
 from gcs.signing_bridge import SigningBridge  # noqa: E402
+from services.scenario import load_scenario  # noqa: E402
+from sim.runner import SimProcess  # noqa: E402
 from tools.bench.fly import ASSIGN, one  # noqa: E402
 from vehicles.signing import MessageSigner, key_from_text  # noqa: E402
 
@@ -122,12 +129,7 @@ def flights(speedup: float, timeout_s: float) -> None:
 
 
 async def _round_trips(speedup: float, key: bytes | None, per_vehicle: int) -> tuple[int, int]:
-    from gcs.fly_command import free_udp_port
-    from gcs.link import Fleet, LinkError
-    from gcs.scenario_vehicles import sim_specs
-    from services.scenario import load_scenario
-    from sim.runner import SimProcess
-
+    """One session: (commands answered, sent), one attempt each, straight after discovery."""
     port = free_udp_port()
     answered = sent = 0
     with SimProcess(
@@ -151,10 +153,6 @@ async def _round_trips(speedup: float, key: bytes | None, per_vehicle: int) -> t
 
 
 def commands(speedup: float, sessions: int, per_vehicle: int = 5) -> None:
-    import asyncio
-
-    from mavsdk import log_subscribe
-
     log_subscribe(lambda *_: True)
     print(f"command round trips, 2 aircraft at {speedup:g}x, {sessions} sessions")
     for name, key in (("unsigned", None), ("signed", KEY)):
