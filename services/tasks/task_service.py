@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from services.geometry.finite import non_finite
-from services.messages import LmcpError, LmcpObject, cmasi, read_xml, route, uxtask, vehicles
+from services.messages import LmcpError, LmcpObject, cmasi, impact, read_xml, route, uxtask, vehicles
 from services.service import SERVICE_TYPES, ConfigError, Service
 from services.tasks.implementing import TaskImplementing
 from services.tasks.progress import TaskProgress
@@ -64,6 +64,9 @@ class TaskService(TaskProgress, TaskImplementing, Service, abc.ABC):
         self.missions: dict[int, cmasi.MissionCommand] = {}
         self.zones: dict[int, cmasi.AbstractZone] = {}
         self.regions: dict[int, cmasi.OperatingRegion] = {}
+        self.areas: dict[int, impact.AreaOfInterest] = {}  # bundled at creation (§1.1 extended)
+        self.lines: dict[int, impact.LineOfInterest] = {}
+        self.points: dict[int, impact.PointOfInterest] = {}
         self.requests: dict[int, uxtask.UniqueAutomationRequest] = {}
         self.request: uxtask.UniqueAutomationRequest | None = None
         self.options: dict[int, OptionPlan] = {}
@@ -119,6 +122,9 @@ class TaskService(TaskProgress, TaskImplementing, Service, abc.ABC):
             cmasi.MissionCommand: self._on_mission,
             cmasi.AbstractZone: self._on_zone,
             cmasi.OperatingRegion: self._on_region,
+            impact.AreaOfInterest: lambda m: self.areas.__setitem__(m.AreaID, m),
+            impact.LineOfInterest: lambda m: self.lines.__setitem__(m.LineID, m),
+            impact.PointOfInterest: lambda m: self.points.__setitem__(m.PointID, m),
         }
 
     def start(self) -> None:
@@ -248,8 +254,10 @@ class TaskService(TaskProgress, TaskImplementing, Service, abc.ABC):
         cost_ms: int = 0,
         legs: list[route.RouteConstraints] | None = None,
         group: object = None,
+        option_id: int | None = None,
     ) -> OptionPlan:
-        oid = FIRST_OPTION_ID + len(self.options)
+        """Add an option; its id is the next from 10 unless the task type numbers its own."""
+        oid = FIRST_OPTION_ID + len(self.options) if option_id is None else int(option_id)
         option = uxtask.TaskOption(
             TaskID=self.task_id,
             OptionID=oid,
