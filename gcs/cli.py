@@ -11,7 +11,7 @@ from gcs.plan_record import PlanRecord
 from services.bus import Bus
 from services.messages import LmcpError
 from services.runner import build
-from services.scenario import ScenarioError, load_scenario
+from services.scenario import Scenario, ScenarioError, load_scenario
 from services.service import ConfigError
 
 EXIT_USAGE = 2
@@ -35,8 +35,21 @@ def _open_out(path: str | None, what: str):
         raise CliError(f"{what} {path}: cannot write: {exc.strerror or exc}") from None
 
 
+def warn(warnings: list[str]) -> None:
+    """Each scenario warning (what was read leniently: file, line, what) as one stderr line."""
+    for warning in warnings:
+        print(f"gcs: warning: {warning}", file=sys.stderr)
+
+
+def load_and_warn(path: str | Path) -> Scenario:
+    """load_scenario, its warnings on stderr: every command that loads a scenario uses this."""
+    scenario = load_scenario(path)
+    warn(scenario.warnings)
+    return scenario
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
-    scenario = load_scenario(args.scenario)
+    scenario = load_and_warn(args.scenario)
     log = _open_out(args.log, "--log")
     try:
         bus = Bus(log=log)
@@ -90,6 +103,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
         result = replay(args.log, args.scenario)
     except ReplayError as exc:
         raise CliError(str(exc)) from None
+    warn(result.run.scenario.warnings)
     responses, logged = result.responses(), logged_responses(result.lines)
     same = responses == logged
     if args.json:
@@ -122,7 +136,7 @@ def cmd_sim(args: argparse.Namespace) -> int:
     if args.vehicle:
         specs = [vehicles.load(f) for f in args.vehicle]
     else:
-        specs = sim_specs(load_scenario(args.scenario))
+        specs = sim_specs(load_and_warn(args.scenario))
     key = read_key_option(args.signing_key)
     return serve(specs, args.port, args.speedup, args.duration, prog="gcs sim", signing_key=key)
 
@@ -163,6 +177,14 @@ def _flight_options(p: argparse.ArgumentParser) -> None:
         type=float,
         default=900.0,
         help="give up after this many wall seconds (default 900)",
+    )
+    p.add_argument(
+        "--standing",
+        type=float,
+        default=120.0,
+        metavar="S",
+        help="a task that never completes (Watch, Escort, …) counts as done once Active for "
+        "S scenario seconds (default 120)",
     )
     _signing_option(p, "sign every message sent and ignore vehicles' messages not signed with it")
 

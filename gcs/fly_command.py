@@ -9,10 +9,11 @@ import socket
 import sys
 from pathlib import Path
 
+from gcs.cli import load_and_warn
 from gcs.scenario_vehicles import sim_specs
 from gcs.station import Station, min_clearance_m
 from services.messages import cmasi
-from services.scenario import Scenario, load_scenario
+from services.scenario import Scenario
 from vehicles.signing import read_key_option
 
 DEMO = Path(__file__).resolve().parent / "demo" / "cfg_Demo.xml"
@@ -26,18 +27,24 @@ def free_udp_port() -> int:
 
 
 def flight_json(station: Station) -> dict:
-    """The ▶ flight JSON: the plan JSON plus Vehicles and TasksCompleted."""
+    """The ▶ flight JSON: the plan JSON plus Vehicles, TasksCompleted, Events, and (additions)
+    TasksActive and OnTask."""
     out = station.record.plan_json(station.run)
     out["Vehicles"] = [
         {
             "ID": vid,
             "ItemsUploaded": rec.items_uploaded,
             "WaypointsReached": _waypoints_reached(station, vid),
+            "Uploads": len(rec.uploads),
+            "Replacements": rec.replacements,
             "Track": [[t, lat, lon, alt] for t, lat, lon, alt in rec.track],
         }
         for vid, rec in sorted(station.vehicles.items())
     ]
     out["TasksCompleted"] = sorted(station.progress.completed)
+    out["TasksActive"] = sorted(station.progress.active)
+    out["OnTask"] = station.progress.on_task_json()
+    out["Events"] = [dict(e) for e in station.events]
     return out
 
 
@@ -64,9 +71,7 @@ def summary_table(station: Station) -> str:
     ]
     for vid, rec in sorted(station.vehicles.items()):
         done = [
-            t
-            for t, v in station.progress.assigned.items()
-            if v == vid and t in station.progress.completed
+            t for t, v in station.progress.assigned.items() if v == vid and station.progress.done(t)
         ]
         mine = [t for t, v in station.progress.assigned.items() if v == vid]
         clear = min_clearance_m(rec.track, keep_out, frame) if keep_out and rec.track else math.inf
@@ -104,16 +109,20 @@ def fly_scenario(
     urls: list[str] | None = None,
     quiet: bool = False,
     signing_key: bytes | None = None,
+    standing_s: float = 120.0,
 ) -> tuple[Station, bool]:
     """Fly a scenario: with simulated aircraft (``urls`` None) or against external vehicles;
-    with ``signing_key`` every MAVLink message both ways is signed (the sims' too)."""
+    with ``signing_key`` every MAVLink message both ways is signed (the sims' too);
+    ``standing_s``: how long a task that never completes must stay Active (gcs.task_progress)."""
     from sim.runner import SimProcess
 
     log = open(log_path, "w", encoding="utf-8") if log_path else None  # noqa: SIM115
     viz = _open_viz(rrd, spawn, serve)
     say = (lambda _text: None) if quiet else None
     try:
-        station = Station(scenario, speedup=speedup, log=log, viz=viz, say=say)
+        station = Station(
+            scenario, speedup=speedup, log=log, viz=viz, say=say, standing_s=standing_s
+        )
         if urls is not None:
             ok = asyncio.run(station.fly(urls, timeout_s, signing_key=signing_key))
         else:
@@ -136,13 +145,17 @@ def report(station: Station, ok: bool, as_json: bool) -> int:
         sys.stdout.write("\n")
     else:
         print(summary_table(station))
-        done, total = len(station.progress.completed), len(station.progress.assigned)
-        print(f"tasks completed: {done}/{total}" + ("" if ok else " (not all: see above)"))
+        p = station.progress
+        done, total = sum(1 for t in p.assigned if p.done(t)), len(p.assigned)
+        standing = f" ({len(p.standing())} standing)" if p.standing() else ""
+        print(
+            f"tasks completed: {done}/{total}{standing}" + ("" if ok else " (not all: see above)")
+        )
     return 0 if ok else 1
 
 
 def run_fly(args) -> int:
-    scenario = load_scenario(args.scenario)
+    scenario = load_and_warn(args.scenario)
     station, ok = fly_scenario(
         scenario,
         speedup=args.speedup,
@@ -152,6 +165,7 @@ def run_fly(args) -> int:
         serve=args.serve,
         quiet=args.json,
         signing_key=read_key_option(args.signing_key),  # before anything starts
+        standing_s=args.standing,
     )
     return report(station, ok, args.json)
 
@@ -160,7 +174,7 @@ def run_connect(args) -> int:
     *urls, scenario_path = args.targets
     if not urls:
         raise ValueError("gcs connect needs at least one MAVLink URL before the SCENARIO")
-    scenario = load_scenario(scenario_path)
+    scenario = load_and_warn(scenario_path)
     station, ok = fly_scenario(
         scenario,
         speedup=1.0,
@@ -171,12 +185,13 @@ def run_connect(args) -> int:
         urls=urls,
         quiet=args.json,
         signing_key=read_key_option(args.signing_key),  # before anything starts
+        standing_s=args.standing,
     )
     return report(station, ok, args.json)
 
 
 def run_demo(args) -> int:
-    scenario = load_scenario(DEMO)
+    scenario = load_and_warn(DEMO)
     spawn = _viewer_can_open() and not args.rrd
     rrd = args.rrd or (None if spawn else "demo.rrd")
     print(

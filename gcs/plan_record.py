@@ -32,7 +32,9 @@ class PlanRecord:
 
     def answered(self, run: ScenarioRun) -> list[tuple[cmasi.AutomationRequest | None, object]]:
         """(request, AutomationResponse) per AutomationRequest in arrival order; a request still
-        unanswered gets an empty response saying so."""
+        unanswered gets an empty response saying so. AutomationResponses that no
+        AutomationRequest asked for (an AssignmentCoordinatorTask's, for its
+        CoordinatedAutomationRequest) follow, with no request, in the order they came."""
         arv = run.service("AutomationRequestValidatorService")
         if arv is None:
             return [(None, r) for r in self.responses]
@@ -46,6 +48,8 @@ class PlanRecord:
                     Info=[cmasi.KeyValuePair(Key="gcs", Value=f"not answered ({rec.outcome})")]
                 )
             out.append((rec.original, resp))
+        mine = {id(r) for _, r in out}
+        out += [(None, r) for r in self.responses if id(r) not in mine]
         return out
 
     def plan_json(self, run: ScenarioRun) -> dict:

@@ -149,7 +149,7 @@ def replay(log_path: str | Path, scenario_path: str | Path | None = None) -> Rep
     inputs = [x for x in lines if is_input(x)]
     if scenario_path is not None:
         base = load_scenario(scenario_path)
-        scenario = Scenario(base.path, "cfg", base.context, base.services, [])
+        scenario = Scenario(base.path, "cfg", base.context, base.services, [], base.warnings)
     else:
         context = ScenarioContext(base_dir=Path(log_path).parent, frame=_frame(inputs))
         # A scenario of kind "folder" builds services.runner.DEFAULT_PIPELINE with defaults.

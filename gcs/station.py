@@ -1,26 +1,32 @@
 """The station: the services' bus joined to the MAVLink fleet, on scenario time.
 
 MissionCommands the services produce are uploaded to their vehicles (the WaypointPlanManager's
-segments where the cfg has one for the vehicle, else the AutomationResponse's commands), the
-operating region's zones go up as the fence, and each telemetry sample comes back onto the bus as
-an AirVehicleState, which is what makes the tasks go Active and Completed.
+segments where the cfg has one for the vehicle, else the AutomationResponse's commands and those
+a task service broadcasts in flight), the operating region's zones go up as the fence, and each
+telemetry sample comes back onto the bus as an AirVehicleState, which is what makes the tasks go
+Active and Completed. Vehicles no request names fly as targets (gcs.targets); the services'
+VehicleActionCommands become MAVLink commands (gcs.vehicle_commands).
 """
 
 from __future__ import annotations
 
 import asyncio
 import copy
-import math
+import itertools
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 
-from gcs.link import Fleet, LinkError, LinkEvent, UploadReport, link_status
+from gcs.flight_record import EventLog, VehicleRecord
+from gcs.flight_record import min_clearance_m as min_clearance_m  # where the tests find it
+from gcs.link import Fleet, LinkError, LinkEvent, link_status
 from gcs.mission_items import fence_items
 from gcs.plan_outputs import World
 from gcs.plan_record import PlanRecord
 from gcs.stream_pacing import pace_streams
+from gcs.targets import cruise_commands
+from gcs.task_progress import Progress
+from gcs.vehicle_commands import VehicleCommands
 from services.bus import BROADCAST, Bus, Envelope
 from services.clock import WallClock
 from services.messages import cmasi, uxtask
@@ -28,47 +34,15 @@ from services.runner import build
 from services.scenario import Scenario
 
 WPM = "WaypointPlanManagerService"
-
-
-class _Done:
-    """Stands in for a finished upload task."""
-
-    @staticmethod
-    def done() -> bool:
-        return True
-
-
-_DONE = _Done()
+PLAN_BUILDER = "PlanBuilderService"
+GCS = "gcs"
+GCS_COMMAND_IDS = 1_000_000_001  # the CommandIDs of the missions the gcs makes itself
 
 
 def _quiet_mavsdk(level: int, message: str, file: str, line: int) -> bool:
     """mavsdk's own log: True swallows a line; its debug, info and warnings are not ours to
     show (the station reports what matters as events)."""
     return level < 3
-
-
-@dataclass
-class VehicleRecord:
-    """What the station saw of one vehicle."""
-
-    entity_id: int
-    track: list[tuple[int, float, float, float]] = field(default_factory=list)
-    uploads: list[UploadReport] = field(default_factory=list)
-    latency_ms: list[int] = field(default_factory=list)
-
-    @property
-    def items_uploaded(self) -> int:
-        return sum(u.items for u in self.uploads)
-
-
-@dataclass
-class Progress:
-    """Task progress as the bus reports it."""
-
-    assigned: dict[int, int] = field(default_factory=dict)  # task → vehicle (latest plan)
-    plans: list[dict[int, int]] = field(default_factory=list)  # each summary's task → vehicle
-    active: dict[int, int] = field(default_factory=dict)  # task → sim ms first active
-    completed: dict[int, int] = field(default_factory=dict)  # task → sim ms completed
 
 
 class Station:
@@ -82,7 +56,10 @@ class Station:
         log=None,
         viz=None,
         say: Callable[[str], None] | None = None,
+        standing_s: float = 120.0,
     ):
+        """``standing_s``: scenario seconds a task that never completes by design (Watch,
+        Escort…) must stay Active to count as done."""
         self.scenario = scenario
         self.world = World.of(scenario)
         self.clock = WallClock(speedup)
@@ -95,6 +72,9 @@ class Station:
             vid: VehicleRecord(vid) for vid in sorted(self.world.configs)
         }
         self.progress = Progress()
+        self.standing_ms = int(standing_s * 1000)
+        self._event = EventLog(self.clock.now_ms, self.say, viz)
+        self.events = self._event.events  # ▶ flight JSON "Events"
         self.link_events: list[LinkEvent] = []
         self.errors: list[str] = []
         self.warnings: list[str] = []  # what went wrong without stopping the flight
@@ -110,6 +90,10 @@ class Station:
         self._time_offset: dict[int, int] = {}  # ms added to a restarted vehicle's clock
         self._last_time: dict[int, int] = {}
         self.resumed: list[tuple[int, int, int]] = []  # (vehicle, CommandID, from waypoint)
+        self._next_command = itertools.count(GCS_COMMAND_IDS).__next__
+        self.commands = VehicleCommands(
+            scenario.context.frame, self._link_of, self._queue, self._event, self._next_command
+        )
         self.bus.observers.append(self._see)
         if viz is not None:
             frame = scenario.context.frame
@@ -121,18 +105,27 @@ class Station:
         msg, now = env.msg, self.clock.now_ms()
         if isinstance(msg, cmasi.AutomationResponse) and env.to == BROADCAST:
             self._plan_ready(msg)
-        elif isinstance(msg, cmasi.MissionCommand) and env.sender.startswith(WPM):
-            self._queue(msg)
+        elif isinstance(msg, cmasi.MissionCommand):
+            self._mission(env)
+        elif isinstance(msg, cmasi.VehicleActionCommand):
+            if env.sender != GCS and msg.VehicleID in self.vehicles:
+                self.commands.handle(msg)
+        elif isinstance(msg, cmasi.Task):
+            self.progress.tasks[msg.TaskID] = msg
         elif isinstance(msg, uxtask.TaskAssignmentSummary):
             self._assigned(msg)
         elif isinstance(msg, uxtask.UniqueAutomationRequest):
             self._event(f"request {msg.RequestID} validated and sent for planning")
         elif isinstance(msg, uxtask.TaskActive):
             self.progress.active.setdefault(msg.TaskID, now)
-            self._event(f"task {msg.TaskID} active on vehicle {msg.EntityID}")
+            self._event(f"task {msg.TaskID} active on vehicle {msg.EntityID}", vehicle=msg.EntityID)
         elif isinstance(msg, uxtask.TaskComplete):
             self.progress.completed.setdefault(msg.TaskID, now)
-            self._event(f"task {msg.TaskID} complete ({self._done_text()})")
+            involved = msg.EntitiesInvolved
+            self._event(
+                f"task {msg.TaskID} complete ({self.progress.done_text()})",
+                vehicle=involved[0] if len(involved) == 1 else None,
+            )
         elif (
             isinstance(msg, cmasi.ServiceStatus) and msg.StatusType == cmasi.ServiceStatusType.Error
         ):
@@ -140,15 +133,31 @@ class Station:
                 self.errors.append(f"{kv.Key}: {kv.Value}".strip())
 
     def _assigned(self, summary: uxtask.TaskAssignmentSummary) -> None:
-        """A new plan supersedes the earlier plans of the vehicles it gives tasks to: their
-        unfinished tasks there are no longer expected to complete."""
         plan = {a.TaskID: a.AssignedVehicle for a in summary.TaskList}
-        self.progress.plans.append(plan)
-        vehicles = set(plan.values())
-        for task, vid in list(self.progress.assigned.items()):
-            if vid in vehicles and task not in self.progress.completed:
-                del self.progress.assigned[task]
-        self.progress.assigned.update(plan)
+        standing = self.progress.take_plan(plan)
+        if standing:
+            self._event(
+                f"standing tasks {standing} never complete by design: each counts as done once "
+                f"Active for {self.standing_ms / 1000:g} s"
+            )
+
+    def _mission(self, env: Envelope) -> None:
+        """The WPMs' segments go up; so does a MissionCommand a task service broadcasts in
+        flight, for a vehicle without a WPM (a WPM re-serves it). The gcs's own commands and
+        the plan's (in the AutomationResponse) take their own paths."""
+        cmd, sender = env.msg, env.sender
+        if sender.startswith(WPM):
+            self._queue(cmd)
+            return
+        vid = cmd.VehicleID
+        elsewhere = sender == GCS or sender.startswith(PLAN_BUILDER) or env.to != BROADCAST
+        if elsewhere or vid not in self.vehicles or vid in self._wpm:
+            return
+        if not cmd.WaypointList:
+            self._event(f"mission {cmd.CommandID} from {sender}: no waypoints", "WARNING", vid)
+            return
+        self._event(f"mission {cmd.CommandID} from {sender} for vehicle {vid}", vehicle=vid)
+        self._queue(cmd)
 
     def _plan_ready(self, response: cmasi.AutomationResponse) -> None:
         request = self._request_of(response)
@@ -156,7 +165,7 @@ class Station:
         cmds = [m for m in response.MissionCommandList if m is not None]
         if response.Info:
             self._event(
-                "plan failed: " + "; ".join(kv.Value.strip() for kv in response.Info), "WARN"
+                "plan failed: " + "; ".join(kv.Value.strip() for kv in response.Info), "WARNING"
             )
         self._event(f"plan ready: missions for vehicles {[m.VehicleID for m in cmds]}")
         if self.viz is not None:
@@ -193,7 +202,7 @@ class Station:
                 report = await self.fleet.fly(cmd, fence or None)
             except (LinkError, ValueError) as exc:
                 self.errors.append(str(exc))
-                self._event(f"upload to vehicle {vid} failed: {exc}", "ERROR")
+                self._event(f"upload to vehicle {vid} failed: {exc}", "ERROR", vid)
                 continue
             self._fenced[vid] = region
             self._flying[vid] = cmd
@@ -202,7 +211,8 @@ class Station:
             self._event(
                 f"mission {cmd.CommandID} {what} on vehicle {vid}: {report.items} items"
                 + (f" + {report.fence_items} fence items" if report.fence_items else "")
-                + f" in {report.seconds * 1000:.0f} ms"
+                + f" in {report.seconds * 1000:.0f} ms",
+                vehicle=vid,
             )
 
     # -- the MAVLink side -------------------------------------------------------------------
@@ -224,11 +234,11 @@ class Station:
         vid = state.ID
         if state.CurrentWaypoint:
             self._last_wp[vid] = state.CurrentWaypoint
-        link = self.fleet.vehicles.get(vid) if self.fleet is not None else None
-        cmd = self._flying.get(vid)
+        link, cmd = self._link_of(vid), self._flying.get(vid)
         if link is None or cmd is None or not link.assembler.mission_lost:
             return
-        if vid in self._pending or not self._uploading.get(vid, _DONE).done():
+        uploading = self._uploading.get(vid)
+        if vid in self._pending or (uploading is not None and not uploading.done()):
             return
         link.assembler.mission_lost = False
         numbers = {w.Number for w in cmd.WaypointList}
@@ -241,7 +251,8 @@ class Station:
         self._event(
             f"vehicle {vid} reports no mission (restarted?): resuming mission "
             f"{cmd.CommandID} from waypoint {first}",
-            "WARN",
+            "WARNING",
+            vid,
         )
         self._queue(rest)
 
@@ -257,6 +268,7 @@ class Station:
         loc = state.Location
         rec.track.append((now, loc.Latitude, loc.Longitude, loc.Altitude))
         rec.latency_ms.append(now - state.Time)
+        self.progress.see_state(state, now)
         self.bus.publish(state, sender="gcs")
         self._samples += 1
         if self.viz is not None:
@@ -273,31 +285,45 @@ class Station:
         self.link_events.append(event)
         if event.kind in ("lost", "recovered"):
             self.bus.publish(link_status(event), sender="gcs")
-        level = "WARN" if event.kind == "lost" else "INFO"
-        self._event(f"link {event.kind}: vehicle {event.entity_id} (sysid {event.sysid})", level)
+        level = "WARNING" if event.kind == "lost" else "INFO"
+        self._event(
+            f"link {event.kind}: vehicle {event.entity_id} (sysid {event.sysid})",
+            level,
+            event.entity_id,
+        )
 
-    def _event(self, text: str, level: str = "INFO") -> None:
-        t = self.clock.now_ms()
-        if self.viz is not None:
-            self.viz.set_time(t)
-            self.viz.event(text, level)
-        self.say(f"[{t / 1000:8.1f} s] {text}")
+    def _link_of(self, vid: int):
+        return self.fleet.vehicles.get(vid) if self.fleet is not None else None
+
+    def _fly_targets(self) -> None:
+        """Start every target on its cruise; the bus hears it, so the services know what the
+        target flies (Escort follows the supported entity's mission)."""
+        objects = self.scenario.objects()
+        frame = self.scenario.context.frame
+        for cmd in cruise_commands(objects, self.vehicles, frame, self._next_command):
+            vid = cmd.VehicleID
+            self._event(f"vehicle {vid} is a target (no request names it): cruising", vehicle=vid)
+            self.bus.publish(cmd, sender=GCS)
+            if vid not in self._wpm:
+                self._queue(cmd)
 
     # -- running ----------------------------------------------------------------------------
-    def _done_text(self) -> str:
-        done = len(set(self.progress.completed) & set(self.progress.assigned))
-        total = len(self.progress.assigned)
-        filled = round(20 * done / total) if total else 0
-        return f"[{'#' * filled}{'.' * (20 - filled)}] tasks done {done}/{total}"
-
     def finished(self) -> bool:
-        """Every request answered and every assigned task complete."""
+        """Every request answered, every assigned task complete, and every assigned standing
+        task Active for ``standing_s``."""
         answered = self.record.answered(self.run)
         if len(answered) < len(self.world.requests) or self._unanswered():
             return False
         if not self.progress.assigned:
             return bool(answered) and all(not r.MissionCommandList for _, r in answered)
-        return set(self.progress.assigned) <= set(self.progress.completed)
+        for task in self.progress.hold(self.clock.now_ms(), self.standing_ms):
+            vid = self.progress.assigned.get(task)
+            self._event(
+                f"standing task {task} Active for {self.standing_ms / 1000:g} s: counted done "
+                f"({self.progress.done_text()})",
+                vehicle=vid,
+            )
+        return self.progress.all_done()
 
     def _unanswered(self) -> bool:
         arv = self.run.service("AutomationRequestValidatorService")
@@ -313,7 +339,9 @@ class Station:
         for link, exc in zip(links, errors, strict=True):
             if exc is not None:
                 self.warnings.append(f"telemetry rate for {link.name}: {exc}")
-                self._event(f"telemetry rate for {link.name} not set: {exc}", "WARN")
+                self._event(
+                    f"telemetry rate for {link.name} not set: {exc}", "WARNING", link.entity_id
+                )
 
     async def fly(
         self,
@@ -344,42 +372,25 @@ class Station:
             await self.fleet.wait_for(list(self.vehicles), connect_timeout_s)
             await self._pace_telemetry()
             self.clock.resync()  # scenario time starts now, as the sims' clocks just did
+            self._fly_targets()
             while not self.finished():
                 if time.monotonic() > deadline:
-                    self._event(f"timeout after {timeout_s:g} s wall ({self._done_text()})", "WARN")
+                    self._event(
+                        f"timeout after {timeout_s:g} s wall ({self.progress.done_text()})",
+                        "WARNING",
+                    )
                     for bridge in self.fleet.bridges:
-                        self._event(f"signing bridge {bridge.url}: {bridge.stats}", "WARN")
+                        self._event(f"signing bridge {bridge.url}: {bridge.stats}", "WARNING")
                     return False
                 self.bus.run_until(self.clock.wall_ms())
                 await asyncio.sleep(0.005)
             self.bus.run_until(self.clock.wall_ms())
-            self._event(f"all assigned tasks complete ({self._done_text()})")
+            self._event(f"all assigned tasks complete ({self.progress.done_text()})")
             return True
         finally:
+            self.commands.report()
+            await self.commands.close()
             for task in self._uploading.values():
                 task.cancel()
             await asyncio.gather(*self._uploading.values(), return_exceptions=True)
             await self.fleet.close()
-
-
-def min_clearance_m(track, keep_out: list[cmasi.KeepOutZone], frame) -> float:
-    """Least distance from a flown track to any keep-out zone (negative: inside one)."""
-    from shapely.geometry import Point
-
-    from services.geometry.zones import boundary_polygon, to_xy
-
-    best = math.inf
-    shapes = []
-    for z in keep_out:
-        b = z.Boundary
-        if isinstance(b, cmasi.Circle):
-            shapes.append(Point(to_xy(frame, b.CenterPoint)).buffer(b.Radius, quad_segs=32))
-        else:
-            shapes.append(boundary_polygon(b, frame))
-    for _, lat, lon, _ in track:
-        n, e = frame.to_ne(lat, lon)
-        p = Point(e, n)
-        for s in shapes:
-            d = -s.exterior.distance(p) if s.contains(p) else s.distance(p)
-            best = min(best, d)
-    return best

@@ -13,7 +13,7 @@ from services.service import SERVICE_TYPES, Service
 # Services the original runs but whose job is done another way here (no warning for them).
 REPLACED = {
     "MessageLoggerDataService": "the --log bus log",
-    "Test_SimulationTime": "the scenario clock",
+    "Test_SimulationTime": "the scenario clock: every service already reads simulation time",
 }
 
 # The pipeline a scenario without a cfg file (a message folder or AMASE file) gets.

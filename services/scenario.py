@@ -1,7 +1,9 @@
 """Scenario loading: an OpenUxAS cfg XML, an AMASE scenario file, or a folder of LMCP messages.
 
 Loading reads and checks everything up front (every message file, every send time), so a bad
-scenario fails before anything runs, with one line naming the file and the problem.
+scenario fails before anything runs, with one line naming the file and the problem. What could
+only be read leniently (XML cut off or with a bad comment, a struct without its field element)
+is kept in ``Scenario.warnings``, one line each, for the caller to show.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from pathlib import Path
 from services.context import ScenarioContext
 from services.geometry.frame import LocalFrame
 from services.messages import LmcpError, LmcpObject, cmasi, impact, read_xml, uxtask
-from services.messages.lmcp_xml import strip_hash_lines
+from services.messages.xml_recovery import Recovery, parse_lenient, summary
 
 
 class ScenarioError(ValueError):
@@ -38,6 +40,7 @@ class Scenario:
     context: ScenarioContext
     services: list[ET.Element] = field(default_factory=list)
     messages: list[ScheduledMessage] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)  # read leniently: file, line and what
 
     @property
     def last_send_ms(self) -> int:
@@ -96,28 +99,31 @@ def _locations(obj: object):
 def load_scenario(path: str | Path) -> Scenario:
     """Load a cfg file, an AMASE scenario file or a message folder (see DESIGN.md ▶ CLI).
 
-    The scenario's local frame is centred on everything its messages locate."""
-    scenario = _load_any(Path(path))
+    The scenario's local frame is centred on everything its messages locate; ``warnings`` says
+    what had to be read leniently."""
+    warnings: list[str] = []
+    scenario = _load_any(Path(path), warnings)
+    scenario.warnings = warnings
     points = [(loc.Latitude, loc.Longitude) for m in scenario.messages for loc in _locations(m.msg)]
     scenario.context.frame = LocalFrame.around(points)
     return scenario
 
 
-def _load_any(p: Path) -> Scenario:
+def _load_any(p: Path, warnings: list[str]) -> Scenario:
     if not p.exists():
         raise ScenarioError(f"{p}: no such file or folder")
     if p.is_dir():
         cfgs = [f for f in sorted(p.glob("*.xml")) if _root_tag(f) == "UxAS"]
         if len(cfgs) == 1:
-            return _load_cfg(cfgs[0])
-        return _load_folder(p)
+            return _load_cfg(cfgs[0], warnings)
+        return _load_folder(p, warnings)
     tag = _root_tag(p)
     if tag == "UxAS":
-        return _load_cfg(p)
+        return _load_cfg(p, warnings)
     if tag == "AMASE":
-        return _load_amase(p)
+        return _load_amase(p, warnings)
     try:
-        msg = read_xml(p)
+        msg = read_xml(p, warnings=warnings)
     except LmcpError as exc:
         raise ScenarioError(str(exc)) from None
     return Scenario(
@@ -125,15 +131,16 @@ def _load_any(p: Path) -> Scenario:
     )
 
 
-def _parse(path: Path) -> ET.Element:
+def _parse(path: Path) -> tuple[ET.Element, Recovery | None]:
+    """The root element of a cfg or AMASE file, read leniently where it is malformed."""
     try:
         text = path.read_text(encoding="utf-8", errors="replace")
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read: {exc.strerror or exc}") from None
     try:
-        return ET.fromstring(strip_hash_lines(text))
-    except ET.ParseError as exc:
-        raise ScenarioError(f"{path}: not well-formed XML: {exc}") from None
+        return parse_lenient(text, str(path))
+    except LmcpError as exc:
+        raise ScenarioError(str(exc)) from None
 
 
 def _root_tag(path: Path) -> str | None:
@@ -145,7 +152,7 @@ def _root_tag(path: Path) -> str | None:
     except (ET.ParseError, LookupError, ValueError):
         # e.g. an unknown or wrong declared encoding: read it as the loaders do, as UTF-8 text
         try:
-            return _parse(path).tag
+            return _parse(path)[0].tag
         except ScenarioError:
             return None
     return None
@@ -161,10 +168,12 @@ def _int_attr(el: ET.Element, key: str, default: int, where: str) -> int:
         raise ScenarioError(f"{where}: {key}='{raw}' is not a number") from None
 
 
-def _load_cfg(path: Path) -> Scenario:
-    root = _parse(path)
+def _load_cfg(path: Path, warnings: list[str]) -> Scenario:
+    root, recovery = _parse(path)
     if root.tag != "UxAS":
         raise ScenarioError(f"{path}: root element is <{root.tag}>, expected <UxAS>")
+    if recovery is not None:
+        warnings.append(recovery.note(str(path), summary(root)))
     ctx = ScenarioContext(
         entity_id=_int_attr(root, "EntityID", 100, str(path)),
         entity_type=root.get("EntityType", "Aircraft"),
@@ -175,7 +184,7 @@ def _load_cfg(path: Path) -> Scenario:
         if not el.get("Type"):
             raise ScenarioError(f"{path}: a <Service> element has no Type attribute")
         if el.get("Type") == "SendMessagesService":
-            scenario.messages.extend(_send_messages(el, path))
+            scenario.messages.extend(_send_messages(el, path, warnings))
         scenario.services.append(el)
     scenario.messages.sort(key=lambda m: m.t_ms)  # stable: file order breaks ties
     return scenario
@@ -193,7 +202,7 @@ def _message_dir(el: ET.Element, cfg: Path) -> Path:
     )
 
 
-def _send_messages(el: ET.Element, cfg: Path) -> list[ScheduledMessage]:
+def _send_messages(el: ET.Element, cfg: Path, warnings: list[str]) -> list[ScheduledMessage]:
     folder = _message_dir(el, cfg)
     out = []
     for m in el.iter("Message"):
@@ -205,20 +214,20 @@ def _send_messages(el: ET.Element, cfg: Path) -> list[ScheduledMessage]:
         period = _int_attr(m, "SendPeriod_ms", 0, where)
         times = _int_attr(m, "NumberTimesToSend", 1, where) if period > 0 else 1
         try:
-            msg = read_xml(folder / name)
+            msg = read_xml(folder / name, warnings=warnings)
         except LmcpError as exc:
             raise ScenarioError(str(exc)) from None
         out.append(ScheduledMessage(t, msg, str(folder / name), period, max(times, 1)))
     return out
 
 
-def _load_folder(folder: Path) -> Scenario:
+def _load_folder(folder: Path, warnings: list[str]) -> Scenario:
     items = []
     for f in sorted(folder.rglob("*.xml")):
         if _root_tag(f) in ("UxAS", "AMASE"):
             continue
         try:
-            items.append((read_xml(f), str(f)))
+            items.append((read_xml(f, warnings=warnings), str(f)))
         except LmcpError as exc:
             raise ScenarioError(str(exc)) from None
     if not items:
@@ -228,18 +237,33 @@ def _load_folder(folder: Path) -> Scenario:
     )
 
 
-def _load_amase(path: Path) -> Scenario:
-    root = _parse(path)
+def _load_amase(path: Path, warnings: list[str]) -> Scenario:
+    root, recovery = _parse(path)
+    own = len(warnings)  # the file's own warning goes ahead of its events'
     events = root.find("ScenarioEventList")
     if events is None or len(events) == 0:
         raise ScenarioError(f"{path}: AMASE scenario has no ScenarioEventList events")
     items = []
     for i, el in enumerate(events):
-        text = ET.tostring(el, encoding="unicode")
+        name = f"{path}: event {i + 1}"
         try:
-            items.append((read_xml(text, name=f"{path}: event {i + 1}"), f"{path}#{i + 1}"))
-        except LmcpError as exc:
-            raise ScenarioError(str(exc)) from None
+            msg = _read_event(el, name, warnings)
+        except ScenarioError:
+            # the value a cut-off file ends in may be cut so that it no longer reads: leave it out
+            if recovery is None or not any(x is recovery.cut for x in el.iter()):
+                raise
+            recovery.drop_cut_value()
+            msg = _read_event(el, name, warnings)
+        items.append((msg, f"{path}#{i + 1}"))
+    if recovery is not None:
+        warnings.insert(own, recovery.note(str(path), summary(root)))
     return Scenario(
         path, "amase", ScenarioContext(base_dir=path.parent), [], schedule_in_order(items)
     )
+
+
+def _read_event(el: ET.Element, name: str, warnings: list[str]) -> LmcpObject:
+    try:
+        return read_xml(ET.tostring(el, encoding="unicode"), name=name, warnings=warnings)
+    except LmcpError as exc:
+        raise ScenarioError(str(exc)) from None

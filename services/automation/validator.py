@@ -238,7 +238,8 @@ class AutomationRequestValidatorService(Service):
             uxtask.UniqueAutomationRequest(
                 RequestID=head.unique_id,
                 OriginalRequest=head.request,
-                SandBoxRequest=head.flavour == SANDBOX,
+                SandBoxRequest=head.flavour == SANDBOX  # a TASK request keeps its own (§2.1)
+                or (head.flavour == TASK and head.original.SandBoxRequest),
                 PlanningStates=list(head.planning_states),
             )
         )

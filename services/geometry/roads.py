@@ -1,7 +1,8 @@
 """A road network read from an OpenStreetMap XML file, as a networkx graph in the local frame.
 
 Only ways tagged ``highway`` are roads; ``oneway`` is honoured. Edge weights are flat-earth
-lengths in metres, so a shortest path is the shortest drive.
+lengths in metres, so a shortest path is the shortest drive. Besides drives, the network names the
+ways out of a circle (egress nodes), which a cordon closes.
 """
 
 from __future__ import annotations
@@ -91,3 +92,38 @@ class RoadNetwork:
             return None
         pts = [tuple(start), *(self.pos[n] for n in nodes), tuple(end)]
         return RoadPath([(float(p[0]), float(p[1])) for p in pts], da + length + db)
+
+    def egress(self, centre: tuple[float, float], radius: float) -> list[tuple[int, float]]:
+        """(node id, bearing from the centre) of every road node outside the circle that a road
+        leaving the circle reaches first, clockwise from north (ties by id; bearings to 0.001°).
+
+        A road leaves the circle when one of its edges crosses into the outside in its direction
+        of travel: from a node inside, or passing through the circle between two nodes outside
+        (then both ends are ways out, on a two-way road). A one-way road into the circle is no
+        way out."""
+        out: dict[int, float] = {}
+        for a, b in self.graph.edges():
+            pb = self.pos[b]
+            if math.dist(pb, centre) < radius or b in out:
+                continue
+            if _segment_distance(self.pos[a], pb, centre) < radius:
+                out[b] = _bearing(centre, pb)
+        return sorted(out.items(), key=lambda item: (item[1], item[0]))
+
+
+def _segment_distance(
+    a: tuple[float, float], b: tuple[float, float], p: tuple[float, float]
+) -> float:
+    """Distance from point p to segment ab (planar (east, north))."""
+    dx, dy = b[0] - a[0], b[1] - a[1]
+    length2 = dx * dx + dy * dy
+    t = 0.0 if length2 == 0.0 else ((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / length2
+    t = min(1.0, max(0.0, t))
+    return math.dist((a[0] + t * dx, a[1] + t * dy), p)
+
+
+def _bearing(origin: tuple[float, float], p: tuple[float, float]) -> float:
+    """Degrees clockwise from north of p seen from origin, to 0.001° in [0, 360), so that a node
+    due north is at 0, not 359.99999 (points are (east, north))."""
+    bearing = round(math.degrees(math.atan2(p[0] - origin[0], p[1] - origin[1])), 3) % 360.0
+    return 0.0 if bearing >= 360.0 else bearing

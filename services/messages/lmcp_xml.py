@@ -4,6 +4,12 @@ Reading is tolerant where real files are sloppy (``#`` lines, a second root elem
 repeated child elements, empty scalars, an enum wrapped in an element of its type's name) and
 strict where a value is wrong: each such case raises :class:`LmcpError` naming the source, the
 element path and the problem.
+
+Text that is not well-formed XML (a file cut off before its closing tags, a comment holding
+``--``) is read as OpenUxAS's lenient reader reads it: lxml's recovering parser keeps every
+element it could read, and one warning names the file, the line and what was read. A struct
+written straight inside its parent without its field element (uxas-tasks-extended.md §16) is
+read as the one struct field of the parent its type fits, with a warning too.
 """
 
 from __future__ import annotations
@@ -16,15 +22,19 @@ from pathlib import Path
 from services.messages.model import FieldSpec, LmcpError, LmcpObject
 from services.messages.registry import SERIES, STRUCTS, STRUCTS_BY_NAME, STRUCTS_BY_SERIES
 from services.messages.values import format_text, parse_text
+from services.messages.xml_recovery import parse_lenient, summary
 
 _XML_INVALID = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ufffe\uffff]")
 
 
-def read_xml(source: str | PathLike, name: str | None = None) -> LmcpObject:
+def read_xml(
+    source: str | PathLike, name: str | None = None, warnings: list[str] | None = None
+) -> LmcpObject:
     """Read one LMCP object from XML text or from a file path.
 
     A ``str`` containing ``<`` is taken as XML text, anything else as a path. ``name`` labels the
-    source in error messages (default: the path, or ``<string>``).
+    source in error messages (default: the path, or ``<string>``). What had to be read leniently
+    (malformed XML, a struct without its field element) is appended to ``warnings``, one line each.
     """
     if isinstance(source, str) and "<" in source:
         text, label = source, name or "<string>"
@@ -39,42 +49,20 @@ def read_xml(source: str | PathLike, name: str | None = None) -> LmcpObject:
             raise LmcpError(f"{label}: is a folder, not an LMCP XML file") from None
         except OSError as exc:
             raise LmcpError(f"{label}: cannot read: {exc.strerror or exc}") from None
-    root = _first_root(text, label)
-    return _read_object(root, None, label, root.tag)
-
-
-def strip_hash_lines(text: str) -> str:
-    """Drop the ``#`` lines OpenUxAS files may carry before the XML starts.
-
-    Only lines ahead of the first element go: inside the XML a line may well begin with ``#``
-    (a string value written across lines), and it must survive a round trip."""
-    lines = text.lstrip("\ufeff").split("\n")
-    i = 0
-    while i < len(lines) and (not lines[i].strip() or lines[i].lstrip().startswith("#")):
-        i += 1
-    return "\n".join(lines[i:]).lstrip()
-
-
-def _first_root(text: str, label: str) -> ET.Element:
-    kept = strip_hash_lines(text)
-    if not kept:
-        raise LmcpError(f"{label}: no XML element found")
-    parser = ET.XMLPullParser(events=("start", "end"))
-    depth, root = 0, None
+    root, recovery = parse_lenient(text, label)
+    notes: list[str] = []
     try:
-        parser.feed(kept)
-        for event, el in parser.read_events():
-            if event == "start":
-                root = el if root is None else root
-                depth += 1
-            else:
-                depth -= 1
-                if depth == 0:
-                    return el
-        parser.close()
-    except ET.ParseError as exc:
-        raise LmcpError(f"{label}: not well-formed XML: {exc}") from None
-    raise LmcpError(f"{label}: no XML element found")
+        obj = _read_object(root, None, label, root.tag, notes)
+    except LmcpError:
+        if recovery is None or not recovery.drop_cut_value():
+            raise
+        notes.clear()  # the value the text ends in was cut short so that it no longer reads
+        obj = _read_object(root, None, label, root.tag, notes)
+    if warnings is not None:
+        if recovery is not None:
+            warnings.append(recovery.note(label, summary(root, obj.LMCP_NAME)))
+        warnings.extend(notes)
+    return obj
 
 
 def _resolve(el: ET.Element, where: str) -> type[LmcpObject]:
@@ -94,7 +82,7 @@ def _resolve(el: ET.Element, where: str) -> type[LmcpObject]:
 
 
 def _read_object(
-    el: ET.Element, expected: type[LmcpObject] | None, label: str, path: str
+    el: ET.Element, expected: type[LmcpObject] | None, label: str, path: str, notes: list[str]
 ) -> LmcpObject:
     where = f"{label}: {path}"
     cls = _resolve(el, where)
@@ -112,27 +100,67 @@ def _read_object(
         if spec.array:
             items = []
             for occurrence in found:
-                items.extend(_read_items(spec, occurrence, label, fpath))
+                items.extend(_read_items(spec, occurrence, label, fpath, notes))
             if spec.length is not None and items and len(items) != spec.length:
                 raise LmcpError(f"{label}: {fpath}: needs {spec.length} items, has {len(items)}")
             if items or spec.length is None:
                 values[spec.name] = items
         else:
-            value = _read_scalar(spec, found[-1], label, fpath)
+            value = _read_scalar(spec, found[-1], label, fpath, notes)
             if value is not _DEFAULT:
                 values[spec.name] = value
+    for spec, child in _bare_structs(cls, el, groups):
+        notes.append(
+            f"{label}: {path} has a {child.tag} without its <{spec.name}> field element;"
+            f" read as its {spec.name}"
+        )
+        values[spec.name] = _read_object(
+            child, STRUCTS[spec.type], label, f"{path}/{child.tag}", notes
+        )
     return cls(**values)
+
+
+def _bare_structs(
+    cls: type[LmcpObject], el: ET.Element, groups: dict[str, list[ET.Element]]
+) -> list[tuple[FieldSpec, ET.Element]]:
+    """Structs written straight inside ``el`` without their field element (§16), each with the
+    field it fits: the one struct field not given whose type it is. OpenUxAS ignores them and
+    leaves the field at its default (Location (0, 0)); one that fits no field, several fields
+    or only an array stays ignored. Of several for the same field, the last wins, as for a
+    repeated field element."""
+    fields = {spec.name for spec in cls.LMCP_FIELDS}
+    open_fields = [s for s in cls.LMCP_FIELDS if s.kind == "struct" and s.name not in groups]
+    found: dict[str, tuple[FieldSpec, ET.Element]] = {}
+    for child in el:
+        if child.tag in fields:
+            continue
+        series = child.get("Series")
+        child_cls = (
+            STRUCTS_BY_SERIES.get((series, child.tag))
+            if series is not None
+            else STRUCTS_BY_NAME.get(child.tag)
+        )
+        if child_cls is None:
+            continue
+        fits = [s for s in open_fields if issubclass(child_cls, STRUCTS[s.type])]
+        if len(fits) == 1 and not fits[0].array:
+            found[fits[0].name] = (fits[0], child)
+    return [found[s.name] for s in open_fields if s.name in found]
 
 
 _DEFAULT = object()
 
 
-def _read_scalar(spec: FieldSpec, el: ET.Element, label: str, path: str) -> object:
+def _read_scalar(
+    spec: FieldSpec, el: ET.Element, label: str, path: str, notes: list[str]
+) -> object:
     if spec.kind == "struct":
         children = list(el)
         if not children or children[0].tag == "null":
             return None if spec.optional else _DEFAULT
-        return _read_object(children[0], STRUCTS[spec.type], label, f"{path}/{children[0].tag}")
+        return _read_object(
+            children[0], STRUCTS[spec.type], label, f"{path}/{children[0].tag}", notes
+        )
     text = el.text or ""
     if spec.type in ("string", "char"):
         return text
@@ -145,7 +173,7 @@ def _read_scalar(spec: FieldSpec, el: ET.Element, label: str, path: str) -> obje
     return parse_text(spec, text, f"{label}: {path}")
 
 
-def _read_items(spec: FieldSpec, el: ET.Element, label: str, path: str) -> list:
+def _read_items(spec: FieldSpec, el: ET.Element, label: str, path: str, notes: list[str]) -> list:
     items = []
     for i, child in enumerate(el):
         ipath = f"{path}[{i}]"
@@ -153,7 +181,9 @@ def _read_items(spec: FieldSpec, el: ET.Element, label: str, path: str) -> list:
             if child.tag == "null":
                 items.append(None)
             else:
-                items.append(_read_object(child, STRUCTS[spec.type], label, f"{ipath}/{child.tag}"))
+                items.append(
+                    _read_object(child, STRUCTS[spec.type], label, f"{ipath}/{child.tag}", notes)
+                )
         else:
             text = child.text or ""
             if spec.type not in ("string", "char") and not text.strip():

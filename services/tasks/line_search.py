@@ -30,15 +30,15 @@ def _deviation(a: Point2, p: Point2, b: Point2) -> float:
     return abs((b[0] - a[0]) * (a[1] - p[1]) - (a[0] - p[0]) * (b[1] - a[1])) / ab
 
 
-def simplify(points: list[Point2]) -> list[Point2]:
+def simplify(points: list[Point2], per_point_m: float = SEGMENT_PER_POINT_M) -> list[Point2]:
     """Drop collinear points, then the least-deviating interior points until at most one point
-    per 200 m of line (at least the two ends) remain."""
+    per ``per_point_m`` of line (at least the two ends) remain."""
     pts = [
         p
         for k, p in enumerate(points)
         if k in (0, len(points) - 1) or _deviation(points[k - 1], p, points[k + 1]) > 0.01
     ]
-    keep = max(2, int(geo.polyline_length(pts) / SEGMENT_PER_POINT_M))
+    keep = max(2, int(geo.polyline_length(pts) / per_point_m))
     while len(pts) > keep:
         k = min(range(1, len(pts) - 1), key=lambda i: _deviation(pts[i - 1], pts[i], pts[i + 1]))
         del pts[k]

@@ -15,7 +15,16 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from services.geometry.finite import non_finite
-from services.messages import LmcpError, LmcpObject, cmasi, impact, read_xml, route, uxtask, vehicles
+from services.messages import (
+    LmcpError,
+    LmcpObject,
+    cmasi,
+    impact,
+    read_xml,
+    route,
+    uxtask,
+    vehicles,
+)
 from services.service import SERVICE_TYPES, ConfigError, Service
 from services.tasks.implementing import TaskImplementing
 from services.tasks.progress import TaskProgress

@@ -47,10 +47,17 @@ def _check_flight(station, ok, rrd: Path | None):
         "Assignment",
         "Vehicles",
         "TasksCompleted",
+        "TasksActive",
+        "OnTask",
+        "Events",
     } <= set(out)
     assert sorted(out["TasksCompleted"]) == sorted(p.completed)
+    assert set(out["TasksActive"]) >= set(p.assigned)
+    assert {r["TaskID"] for r in out["OnTask"]} >= set(p.assigned)
+    assert all(e["level"] in ("INFO", "WARNING", "ERROR") for e in out["Events"])
     for v in out["Vehicles"]:
         assert v["ItemsUploaded"] > 0 and v["WaypointsReached"] > 0
+        assert v["Uploads"] >= 1 and 0 <= v["Replacements"] < v["Uploads"]
         t = [s[0] for s in v["Track"]]
         assert t == sorted(t) and len(v["Track"][0]) == 4
     if rrd is not None:

@@ -17,6 +17,7 @@ from services import catalog  # noqa: F401 - registers every service type
 from services.bus import Bus
 from services.clock import Clock
 from services.messages import LmcpObject, cmasi, subtypes
+from services.messages.uxtask import PlanningState
 from services.runner import build
 from services.scenario import load_scenario
 from services.service import SERVICE_TYPES, Service
@@ -53,6 +54,26 @@ def _task_for(cls: type[TaskService]) -> cmasi.Task:
         return cmasi.LoiterTask(TaskID=70, DesiredAction=cmasi.LoiterAction(Location=where))
     if cls.TASK_TYPE is cmasi.MustFlyTask:
         return cmasi.MustFlyTask(TaskID=80, Position=where)
+    if cls.TASK_TYPE.LMCP_FIELDS == cmasi.Task.LMCP_FIELDS:  # no fields of its own to fill
+        return cls.TASK_TYPE(TaskID=90)
+    name = cls.TASK_TYPE.LMCP_NAME
+    if name == "CordonTask":
+        return cls.TASK_TYPE(TaskID=91, CordonLocation=where)
+    if name in ("ImpactPointSearchTask", "PatternSearchTask"):
+        return cls.TASK_TYPE(TaskID=93, SearchLocation=where)
+    if name == "RendezvousTask":  # one participant at one state
+        states = [PlanningState(PlanningPosition=where)]
+        return cls.TASK_TYPE(TaskID=95, NumberOfParticipants=1, RendezvousStates=states)
+    if name in (
+        "ImpactLineSearchTask",  # its LOI/AOI is not bundled: the error path
+        "AngledAreaSearchTask",
+        "MultiVehicleWatchTask",  # the entity-tracking tasks: their target unknown
+        "BlockadeTask",
+        "WatchTask",
+        "EscortTask",
+        "CommRelayTask",
+    ):
+        return cls.TASK_TYPE(TaskID=94)
     raise AssertionError(f"no task known for {cls.TYPE_NAME}")
 
 

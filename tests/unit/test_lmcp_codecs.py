@@ -109,7 +109,7 @@ def test_object_field_holds_a_descendant():
 
 # -- malformed input ------------------------------------------------------------------------
 BAD = {
-    "truncated": ('<AirVehicleState Series="CMASI"><ID>1</ID>', "not well-formed XML"),
+    "truncated": ('<AirVehicleState Series="CMASI"', "not well-formed XML"),
     "unknown series": ('<Thing Series="PISR"><ID>1</ID></Thing>', "unknown Series 'PISR'"),
     "unknown struct": ('<Thingy Series="CMASI"/>', "unknown struct 'Thingy' in Series CMASI"),
     "no series, unknown": ("<Thingy/>", "unknown LMCP struct 'Thingy'"),

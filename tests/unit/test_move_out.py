@@ -11,8 +11,12 @@ from tests.unit.tasks_support import FRAME, loc, ne
 
 
 def square_zone(zid=1, north=0.0, east=0.0, half=500.0):
-    corners = [(north - half, east - half), (north - half, east + half),
-               (north + half, east + half), (north + half, east - half)]
+    corners = [
+        (north - half, east - half),
+        (north - half, east + half),
+        (north + half, east + half),
+        (north + half, east - half),
+    ]
     return cmasi.KeepOutZone(
         ZoneID=zid, Boundary=cmasi.Polygon(BoundaryPoints=[loc(n, e) for n, e in corners])
     )

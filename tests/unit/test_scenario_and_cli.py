@@ -84,7 +84,7 @@ def test_gcs_plan_json_has_the_contract_keys(capsys):
 def _bad_cases(tmp):
     trunc = tmp / "trunc"
     trunc.mkdir()
-    (trunc / "AirVehicleState_1.xml").write_text('<AirVehicleState Series="CMASI"><ID>1</ID>')
+    (trunc / "AirVehicleState_1.xml").write_text('<AirVehicleState Series="CMASI"')
     series = tmp / "series"
     series.mkdir()
     (series / "Thing.xml").write_text('<Thing Series="PISR"/>')
@@ -107,7 +107,7 @@ def _bad_cases(tmp):
         '<Message MessageFileName="ok.xml" SendTime_ms="soon"/></Service></UxAS>'
     )
     badxml = tmp / "cfg_bad.xml"
-    badxml.write_text("<UxAS><Service Type='X'>")
+    badxml.write_text("<UxAS EntityID='1'")
     return {
         "truncated": (trunc, "AirVehicleState_1.xml: not well-formed XML"),
         "unknown series": (series, "unknown Series 'PISR'"),

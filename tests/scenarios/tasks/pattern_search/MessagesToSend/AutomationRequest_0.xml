@@ -1,0 +1,15 @@
+<AutomationRequest Series="CMASI">
+    <EntityList>
+        <int64>1</int64>
+        <int64>2</int64>
+        <int64>3</int64>
+    </EntityList>
+    <TaskList>
+        <int64>23</int64>
+        <int64>24</int64>
+        <int64>25</int64>
+    </TaskList>
+    <TaskRelationships/>
+    <OperatingRegion>100</OperatingRegion>
+    <RedoAllTasks>true</RedoAllTasks>
+</AutomationRequest>

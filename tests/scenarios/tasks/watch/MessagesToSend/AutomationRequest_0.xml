@@ -1,0 +1,11 @@
+<AutomationRequest Series="CMASI">
+    <EntityList>
+        <int64>1</int64>
+    </EntityList>
+    <TaskList>
+        <int64>31</int64>
+    </TaskList>
+    <TaskRelationships/>
+    <OperatingRegion>100</OperatingRegion>
+    <RedoAllTasks>true</RedoAllTasks>
+</AutomationRequest>

@@ -1,0 +1,17 @@
+<MultiVehicleWatchTask Series="IMPACT">
+    <TaskID>33</TaskID>
+    <Label>two watch</Label>
+    <EligibleEntities>
+        <int64>2</int64>
+        <int64>3</int64>
+    </EligibleEntities>
+    <RevisitRate>0.0</RevisitRate>
+    <Parameters/>
+    <Priority>0</Priority>
+    <Required>true</Required>
+    <DesiredWavelengthBands/>
+    <DwellTime>0</DwellTime>
+    <GroundSampleDistance>0.0</GroundSampleDistance>
+    <WatchedEntityID>10</WatchedEntityID>
+    <NumberVehicles>2</NumberVehicles>
+</MultiVehicleWatchTask>
