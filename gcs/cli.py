@@ -48,8 +48,17 @@ def load_and_warn(path: str | Path) -> Scenario:
     return scenario
 
 
+def report_diagrams(written) -> None:
+    """One stderr line per AutomationDiagram picture written."""
+    for path in written or ():
+        print(f"gcs: diagram written: {path}", file=sys.stderr)
+
+
 def cmd_plan(args: argparse.Namespace) -> int:
+    from gcs.diagram import diagrams_for
+
     scenario = load_and_warn(args.scenario)
+    diagrams = diagrams_for(scenario, args.diagram_dir)
     log = _open_out(args.log, "--log")
     try:
         bus = Bus(log=log)
@@ -65,6 +74,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
     finally:
         if log is not None:
             log.close()
+        report_diagrams(diagrams)
     answered = record.answered(run)
     if args.plan_dir or args.rrd:
         from gcs.plan_outputs import World, write_plan_dir, write_plan_rrd
@@ -163,7 +173,18 @@ def _signing_option(p: argparse.ArgumentParser, what: str) -> None:
     )
 
 
+def _diagram_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--diagram-dir",
+        metavar="DIR",
+        help="draw each AutomationResponse (zones, tasks, routes) as DIR/NNNN_AutomationDiagram_"
+        "ID<request>.svg and .png (default when the cfg lists AutomationDiagramDataService: "
+        "./AutomationDiagramDataService/)",
+    )
+
+
 def _flight_options(p: argparse.ArgumentParser) -> None:
+    _diagram_option(p)
     p.add_argument("--json", action="store_true", help="print the flight JSON on stdout")
     p.add_argument("--log", metavar="FILE", help="write the bus log (one JSON line per message)")
     p.add_argument("--rrd", metavar="FILE", help="save a Rerun recording of the flight")
@@ -199,6 +220,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--log", metavar="FILE", help="write the bus log (one JSON line per message)")
     p.add_argument("--rrd", metavar="FILE", help="write a Rerun recording of the plan")
     p.add_argument("--plan-dir", metavar="DIR", help="write one QGroundControl .plan per vehicle")
+    _diagram_option(p)
     p.set_defaults(func=cmd_plan)
 
     r = sub.add_parser("replay", help="feed a bus log back through the services")

@@ -22,7 +22,12 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
-from services.automation_diagram import AutomationDiagram, TaskFigure, VehicleRoute
+from services.automation_diagram import (
+    AutomationDiagram,
+    AutomationDiagramDataService,
+    TaskFigure,
+    VehicleRoute,
+)
 
 if TYPE_CHECKING:
     from services.scenario import Scenario
@@ -89,6 +94,21 @@ def install_diagram_sink(scenario: Scenario, directory: str | Path) -> list[Path
 
     scenario.context.diagram_sink = sink
     return written
+
+
+DEFAULT_DIR = "AutomationDiagramDataService"  # the original's work folder name
+
+
+def diagrams_for(scenario: Scenario, directory: str | None) -> list[Path] | None:
+    """What `--diagram-dir` means: diagrams go to ``directory``, or, when the cfg lists an
+    AutomationDiagramDataService and no directory is given, to ./AutomationDiagramDataService/
+    as OpenUxAS writes them into its work folder; None when neither asks for diagrams. With a
+    directory the run gets the service even where the scenario does not list it."""
+    name = AutomationDiagramDataService.TYPE_NAME
+    listed = any(el.get("Type") == name for el in scenario.services)
+    if directory is None and not listed:
+        return None
+    return install_diagram_sink(scenario, directory or DEFAULT_DIR)
 
 
 def next_number(folder: Path) -> int:

@@ -9,7 +9,7 @@ import socket
 import sys
 from pathlib import Path
 
-from gcs.cli import load_and_warn
+from gcs.cli import load_and_warn, report_diagrams
 from gcs.scenario_vehicles import sim_specs
 from gcs.station import Station, min_clearance_m
 from services.messages import cmasi
@@ -120,14 +120,20 @@ def fly_scenario(
     viz = _open_viz(rrd, spawn, serve)
     say = (lambda _text: None) if quiet else None
     try:
+        specs = sim_specs(scenario) if urls is None else []
         station = Station(
-            scenario, speedup=speedup, log=log, viz=viz, say=say, standing_s=standing_s
+            scenario,
+            speedup=speedup,
+            log=log,
+            viz=viz,
+            say=say,
+            standing_s=standing_s,
+            vehicle_ids=[s.id for s in specs] if urls is None else None,
         )
         if urls is not None:
             ok = asyncio.run(station.fly(urls, timeout_s, signing_key=signing_key))
         else:
             port = free_udp_port()
-            specs = sim_specs(scenario)
             url = f"udpin://127.0.0.1:{port}"
             with SimProcess(specs, gcs_port=port, speedup=speedup, signing_key=signing_key):
                 ok = asyncio.run(station.fly([url], timeout_s, signing_key=signing_key))
@@ -155,7 +161,10 @@ def report(station: Station, ok: bool, as_json: bool) -> int:
 
 
 def run_fly(args) -> int:
+    from gcs.diagram import diagrams_for
+
     scenario = load_and_warn(args.scenario)
+    diagrams = diagrams_for(scenario, args.diagram_dir)
     station, ok = fly_scenario(
         scenario,
         speedup=args.speedup,
@@ -163,10 +172,10 @@ def run_fly(args) -> int:
         log_path=args.log,
         rrd=args.rrd,
         serve=args.serve,
-        quiet=args.json,
         signing_key=read_key_option(args.signing_key),  # before anything starts
         standing_s=args.standing,
     )
+    report_diagrams(diagrams)
     return report(station, ok, args.json)
 
 
@@ -174,7 +183,10 @@ def run_connect(args) -> int:
     *urls, scenario_path = args.targets
     if not urls:
         raise ValueError("gcs connect needs at least one MAVLink URL before the SCENARIO")
+    from gcs.diagram import diagrams_for
+
     scenario = load_and_warn(scenario_path)
+    diagrams = diagrams_for(scenario, args.diagram_dir)
     station, ok = fly_scenario(
         scenario,
         speedup=1.0,
@@ -183,10 +195,10 @@ def run_connect(args) -> int:
         rrd=args.rrd,
         serve=args.serve,
         urls=urls,
-        quiet=args.json,
         signing_key=read_key_option(args.signing_key),  # before anything starts
         standing_s=args.standing,
     )
+    report_diagrams(diagrams)
     return report(station, ok, args.json)
 
 

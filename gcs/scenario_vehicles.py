@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import vehicles
 from services.messages import cmasi
+from services.messages import vehicles as messages_vehicles
 from services.scenario import Scenario
 
 
@@ -16,6 +17,19 @@ def _camera_hfov(cfg: cmasi.EntityConfiguration) -> float | None:
         if isinstance(p, cmasi.CameraConfiguration):
             return p.MaxHorizontalFieldOfView or None
     return None
+
+
+def flyable_ids(scenario: Scenario) -> list[int]:
+    """The scenario's vehicles that a MAVLink link can fly: air, ground and surface vehicles
+    (not radio towers, stationary sensors or plain EntityConfigurations)."""
+    kinds = (
+        cmasi.AirVehicleConfiguration,
+        messages_vehicles.GroundVehicleConfiguration,
+        messages_vehicles.SurfaceVehicleConfiguration,
+    )
+    return sorted(
+        {c.ID for c in scenario.objects(cmasi.EntityConfiguration) if isinstance(c, kinds)}
+    )
 
 
 def sim_specs(scenario: Scenario) -> list[vehicles.VehicleSpec]:

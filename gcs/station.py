@@ -23,6 +23,7 @@ from gcs.link import Fleet, LinkError, LinkEvent, link_status
 from gcs.mission_items import fence_items
 from gcs.plan_outputs import World
 from gcs.plan_record import PlanRecord
+from gcs.scenario_vehicles import flyable_ids
 from gcs.stream_pacing import pace_streams
 from gcs.targets import cruise_commands
 from gcs.task_progress import Progress
@@ -57,9 +58,11 @@ class Station:
         viz=None,
         say: Callable[[str], None] | None = None,
         standing_s: float = 120.0,
+        vehicle_ids: list[int] | None = None,
     ):
         """``standing_s``: scenario seconds a task that never completes by design (Watch,
-        Escort…) must stay Active to count as done."""
+        Escort…) must stay Active to count as done; ``vehicle_ids``: the vehicles to expect on
+        the links (default: the scenario's air, ground and surface vehicles)."""
         self.scenario = scenario
         self.world = World.of(scenario)
         self.clock = WallClock(speedup)
@@ -68,9 +71,8 @@ class Station:
         self.run = build(scenario, self.bus)
         self.viz = viz
         self.say = say or (lambda text: print(text, file=sys.stderr))
-        self.vehicles: dict[int, VehicleRecord] = {
-            vid: VehicleRecord(vid) for vid in sorted(self.world.configs)
-        }
+        ids = flyable_ids(scenario) if vehicle_ids is None else vehicle_ids
+        self.vehicles: dict[int, VehicleRecord] = {vid: VehicleRecord(vid) for vid in sorted(ids)}
         self.progress = Progress()
         self.standing_ms = int(standing_s * 1000)
         self._event = EventLog(self.clock.now_ms, self.say, viz)

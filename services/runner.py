@@ -80,6 +80,11 @@ def build(scenario: Scenario, bus: Bus) -> ScenarioRun:
         run.services.append(service)
     if not sender_added:
         run.services.append(SendMessagesService(scenario.context, scenario.messages))
+    diagram = SERVICE_TYPES.get("AutomationDiagramDataService")
+    if scenario.context.diagram_sink is not None and not any(
+        isinstance(s, diagram) for s in run.services
+    ):
+        run.services.append(diagram(scenario.context))  # someone asked for diagrams: draw them
     for service in run.services:
         bus.add(service)
     return run

@@ -478,8 +478,8 @@ def blockade() -> Scenario:
         "blockade",
         "BlockadeTask: two aircraft stand between a moving vehicle and a protected location.",
         [
-            *aircraft(1, -5000, 0, 0.0),
-            *aircraft(2, -5000, 1500, 0.0),
+            *aircraft(1, 1000, -800, 225.0),
+            *aircraft(2, 1000, 800, 225.0),
             *_target(),
             *airspace(),
             impact.BlockadeTask(
@@ -584,8 +584,8 @@ def mixed_flight() -> Scenario:
         [
             *aircraft(1, -4000, -1000, 0.0),
             *aircraft(2, -4000, 1000, 0.0),
-            *aircraft(3, -5000, -3000, 45.0),
-            *aircraft(4, -5000, -4500, 45.0),
+            *aircraft(3, -3500, -3500, 45.0, speed=25.0),
+            *aircraft(4, -2000, -4500, 45.0, speed=25.0),
             *aircraft(5, -4500, 3000, 0.0),
             *aircraft(6, -1000, 5500, 0.0),
             *_target(),

@@ -62,6 +62,7 @@ class AutomationRequestValidatorService(Service):
         self.t_resp = None
         self.error_info: list[cmasi.KeyValuePair] = []
         self._next_id = 1
+        self.used_ids: set[int] = set()  # every unique id ever planned: the planners key on it
         self.on(cmasi.AutomationRequest, self._automation_request)
         self.on(impact.ImpactAutomationRequest, self._impact_request)
         self.on(uxtask.TaskAutomationRequest, self._task_request)
@@ -102,7 +103,9 @@ class AutomationRequestValidatorService(Service):
 
     # -- intake -----------------------------------------------------------------------------
     def _fresh_id(self) -> int:
-        while self._next_id in self.by_id:
+        """An id no request has had, in flight or answered: an id an earlier
+        TaskAutomationRequest brought would be taken by the aggregator as already planned."""
+        while self._next_id in self.by_id or self._next_id in self.used_ids:
             self._next_id += 1
         uid = self._next_id
         self._next_id += 1
@@ -143,6 +146,7 @@ class AutomationRequestValidatorService(Service):
             )
             return
         self.by_id[uid] = record
+        self.used_ids.add(uid)
         self.waiting.append(record)
         self._check_tasks_initialized()
 

@@ -23,7 +23,7 @@ import itertools
 import math
 
 from services.geometry.move_out import r25
-from services.messages import cmasi, impact, vehicles
+from services.messages import cmasi, impact, uxtask, vehicles
 from services.tasks import task_geometry as geo
 from services.tasks.payloads import gimbal_ids
 from services.tasks.task_service import OptionPlan, TaskService, register_task
@@ -115,6 +115,37 @@ class TrackedTeamTask(TaskService):
             members = sorted(by_team[k], key=lambda p: p.option.EligibleEntities)
             parts.append(".(" + " ".join(f"p{p.option.OptionID}" for p in members) + ")")
         return parts[0] if len(parts) == 1 else "+(" + " ".join(parts) + ")"
+
+    def adjust_waypoints(
+        self,
+        waypoints: list[cmasi.Waypoint],
+        plan: OptionPlan,
+        req: uxtask.TaskImplementationRequest,
+    ) -> None:
+        """The arrival waypoint holds the vehicle there, on task, until the task's own command
+        (loiter or block mission) replaces it. The original flies straight on to the untagged
+        terminal copy, so on a real link the task 'completes' before that command is flown."""
+        config = self.configs.get(req.VehicleID)
+        if not waypoints or config is None:
+            return
+        last = waypoints[-1]
+        ground = isinstance(config, GROUND_LIKE)
+        last.VehicleActionList.append(
+            cmasi.LoiterAction(
+                LoiterType=cmasi.LoiterType.Hover if ground else cmasi.LoiterType.Circular,
+                Radius=0.0 if ground else r25(config.NominalSpeed),
+                Direction=cmasi.LoiterDirection.CounterClockwise,
+                Duration=-1,
+                Airspeed=float(config.NominalSpeed),
+                Location=cmasi.Location3D(
+                    Latitude=last.Latitude,
+                    Longitude=last.Longitude,
+                    Altitude=last.Altitude,
+                    AltitudeType=last.AltitudeType,
+                ),
+                AssociatedTaskList=[self.task_id],
+            )
+        )
 
     def needs_command(self, vid: int, location: tuple[float, float], first: bool) -> bool:
         """Whether ``vid`` needs a new command for ``location`` (north, east), remembering it."""

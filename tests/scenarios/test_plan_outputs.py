@@ -32,8 +32,8 @@ def test_plan_dir_writes_one_qgc_plan_per_vehicle(tmp_path):
 
 
 def test_plan_dir_names_plans_per_request_when_there_are_several(tmp_path):
-    assert main(["plan", str(TEMPLATE), "--plan-dir", str(tmp_path)]) == 0
-    names = sorted(p.name for p in tmp_path.iterdir())
+    assert main(["plan", str(TEMPLATE), "--plan-dir", str(tmp_path / "plans")]) == 0
+    names = sorted(p.name for p in (tmp_path / "plans").iterdir())
     assert names == [
         "request_1_vehicle_3.plan",
         "request_1_vehicle_5.plan",
@@ -61,3 +61,30 @@ def test_rrd_verifies_and_holds_zones_tasks_and_routes(tmp_path):
         "world/vehicles/3/route",
     ):
         assert entity in printed.stdout
+
+
+def test_a_cfg_listing_the_diagram_service_draws_each_response_in_its_work_folder(
+    tmp_path, capsys
+):
+    assert main(["plan", str(TEMPLATE)]) == 0  # the test runs in tmp_path
+    folder = tmp_path / "AutomationDiagramDataService"
+    names = sorted(p.name for p in folder.iterdir())
+    assert names == [
+        "0001_AutomationDiagram_ID1.png",
+        "0001_AutomationDiagram_ID1.svg",
+        "0002_AutomationDiagram_ID2.png",
+        "0002_AutomationDiagram_ID2.svg",
+    ]
+    err = capsys.readouterr().err
+    assert err.count("gcs: diagram written:") == 4
+    svg = (folder / "0001_AutomationDiagram_ID1.svg").read_text()
+    assert svg.lstrip().startswith("<?xml") and "<svg" in svg
+    assert "vehicle 3" in svg and "vehicle 5" in svg and "keep-out zone" in svg
+
+
+def test_diagram_dir_draws_a_scenario_that_does_not_list_the_service(tmp_path):
+    assert "AutomationDiagramDataService" not in DEMO.read_text()
+    assert main(["plan", str(DEMO), "--diagram-dir", str(tmp_path / "d")]) == 0
+    (png, svg) = sorted((tmp_path / "d").iterdir())
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 20_000
+    assert svg.suffix == ".svg" and not (tmp_path / "AutomationDiagramDataService").exists()

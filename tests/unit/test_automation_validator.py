@@ -240,6 +240,17 @@ def test_task_automation_request_answered_in_its_flavour_and_ids_are_unique():
     assert w.responses[1][1].ResponseID == 42 and w.responses[1][1].OriginalResponse.Info == []
 
 
+def test_an_automation_request_never_reuses_the_id_of_an_answered_task_request():
+    bus, arv, planner, w = setup()
+    world(bus)
+    bus.publish(uxtask.TaskAutomationRequest(RequestID=1, OriginalRequest=request()))
+    bus.run_until(2000)
+    bus.publish(request())
+    bus.run_until(4000)
+    ids = [rid for _, rid in planner.seen]
+    assert ids[0] == 1 and len(ids) == 2 and ids[1] != 1  # the planners key on the id
+
+
 def test_re_sent_task_must_initialise_again():
     bus, arv, planner, w = setup(max_ms=1000)
     world(bus)

@@ -141,6 +141,14 @@ def test_implementation_is_the_transition_with_only_the_arrival_tagged():
     assert [w.NextWaypoint for w in wps] == [5, 6, 6]
     assert [w.AssociatedTasks for w in wps] == [[], [7], []]  # then the untagged copy
     assert ne(wps[1]) == pytest.approx(WATCHED, abs=0.01)
+    # the arrival holds the vehicle on task until the loiter command comes (quirk fix: the
+    # original flies on to the untagged copy and the task 'completes' first)
+    (hold,) = [a for a in wps[1].VehicleActionList if isinstance(a, cmasi.LoiterAction)]
+    assert (
+        hold.Duration == -1 and hold.AssociatedTaskList == [7] and hold.Radius == 100.0
+    )  # r25(20)
+    assert ne(hold.Location) == pytest.approx(WATCHED, abs=0.01)
+    assert not any(isinstance(a, cmasi.LoiterAction) for a in wps[2].VehicleActionList)
     assert resp.FinalTime == int(math.dist((0, 0), WATCHED) / 20.0 * 1000)
     assert errors(rec) == []
 

@@ -6,18 +6,18 @@
     <udot>0.0</udot>
     <vdot>0.0</vdot>
     <wdot>0.0</wdot>
-    <Heading>0.0</Heading>
+    <Heading>225.0</Heading>
     <Pitch>0.0</Pitch>
     <Roll>0.0</Roll>
     <p>0.0</p>
     <q>0.0</q>
     <r>0.0</r>
-    <Course>0.0</Course>
+    <Course>225.0</Course>
     <Groundspeed>22.0</Groundspeed>
     <Location>
         <Location3D Series="CMASI">
-            <Latitude>35.0049312</Latitude>
-            <Longitude>-117.6</Longitude>
+            <Latitude>35.0590138</Latitude>
+            <Longitude>-117.6087688</Longitude>
             <Altitude>300.0</Altitude>
             <AltitudeType>MSL</AltitudeType>
         </Location3D>

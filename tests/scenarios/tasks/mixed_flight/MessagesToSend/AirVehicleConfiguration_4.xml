@@ -3,7 +3,7 @@
     <Affiliation>Unknown</Affiliation>
     <EntityType/>
     <Label>UAV4</Label>
-    <NominalSpeed>22.0</NominalSpeed>
+    <NominalSpeed>25.0</NominalSpeed>
     <NominalAltitude>300.0</NominalAltitude>
     <NominalAltitudeType>MSL</NominalAltitudeType>
     <PayloadConfigurationList>
@@ -51,7 +51,7 @@
     <NominalFlightProfile>
         <FlightProfile Series="CMASI">
             <Name>cruise</Name>
-            <Airspeed>22.0</Airspeed>
+            <Airspeed>25.0</Airspeed>
             <PitchAngle>0.0</PitchAngle>
             <VerticalSpeed>0.0</VerticalSpeed>
             <MaxBankAngle>20.0</MaxBankAngle>

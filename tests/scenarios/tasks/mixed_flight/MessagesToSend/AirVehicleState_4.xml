@@ -13,10 +13,10 @@
     <q>0.0</q>
     <r>0.0</r>
     <Course>45.0</Course>
-    <Groundspeed>22.0</Groundspeed>
+    <Groundspeed>25.0</Groundspeed>
     <Location>
         <Location3D Series="CMASI">
-            <Latitude>35.0049312</Latitude>
+            <Latitude>35.0319725</Latitude>
             <Longitude>-117.6493245</Longitude>
             <Altitude>300.0</Altitude>
             <AltitudeType>MSL</AltitudeType>
@@ -40,7 +40,7 @@
     <AssociatedTasks/>
     <Time>0</Time>
     <Info/>
-    <Airspeed>22.0</Airspeed>
+    <Airspeed>25.0</Airspeed>
     <VerticalSpeed>0.0</VerticalSpeed>
     <WindSpeed>0.0</WindSpeed>
     <WindDirection>0.0</WindDirection>
