@@ -102,6 +102,7 @@ class TelemetryAssembler:
         self._mission_ok = False
         self._mission_confirmed = False  # MISSION_CURRENT has spoken of our mission
         self.mission_lost = False  # ...and since then the vehicle reports no (or another) list
+        self.uploading = False  # a new list is going up: MISSION_CURRENT speaks of neither
         self._shown: tuple[int, list[int]] = (0, [])
         self._position: dict = {}
         self.last_time_ms = 0
@@ -160,6 +161,10 @@ class TelemetryAssembler:
         return None
 
     def _mission_current(self, fields: dict) -> None:
+        if self.uploading:
+            # the vehicle may already count in the new list while our map is still the old
+            # one: a seq read through the wrong map would take the vehicle off its task
+            return
         self._mission_seq = int(fields.get("seq", 0))
         self._mission_state = int(fields.get("mission_state", 0))
         self._mission_ok = self._mission_known(fields)

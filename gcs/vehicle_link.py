@@ -253,17 +253,23 @@ class VehicleLink:
                 cancel=self._mission_raw.cancel_mission_upload,
             )
         dropped: list[int] = []
+        self.assembler.uploading = True
         try:
-            await self._upload(mission, timeout_s)
-        except LinkError as e:
-            if "UNSUPPORTED" not in str(e):
-                raise
-            mission, dropped = route_only(mission)
-            if not dropped:
-                raise
-            log.warning("%s refused payload items %s; uploading the route only", self.name, dropped)
-            await self._upload(mission, timeout_s)
-        self.assembler.set_mission(mission)
+            try:
+                await self._upload(mission, timeout_s)
+            except LinkError as e:
+                if "UNSUPPORTED" not in str(e):
+                    raise
+                mission, dropped = route_only(mission)
+                if not dropped:
+                    raise
+                log.warning(
+                    "%s refused payload items %s; uploading the route only", self.name, dropped
+                )
+                await self._upload(mission, timeout_s)
+            self.assembler.set_mission(mission)
+        finally:
+            self.assembler.uploading = False
         replaced = self.assembler.in_mission_mode
         if replaced:
             await self._retry(

@@ -16,6 +16,7 @@ from pathlib import Path
 
 from services.geometry.frame import LocalFrame
 from services.messages import cmasi, write_xml
+from tools.generated import sync
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "gcs" / "demo"
@@ -190,18 +191,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=OUT)
     ap.add_argument("--check", action="store_true", help="exit 1 if the files are out of date")
     args = ap.parse_args(argv)
-    stale = []
-    for name, text in render().items():
-        path = args.out / name
-        if not path.exists() or path.read_text() != text:
-            stale.append(name)
-            if not args.check:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                path.write_text(text)
-    if args.check and stale:
-        print("gen_demo: out of date: " + ", ".join(stale), file=sys.stderr)
-        return 1
-    return 0
+    return sync(render(), args.out, args.check, "gen_demo")
 
 
 if __name__ == "__main__":

@@ -21,6 +21,7 @@ from pathlib import Path
 
 from services.geometry.frame import LocalFrame
 from services.messages import LmcpObject, cmasi, impact, uxtask, vehicles, write_xml
+from tools.generated import sync
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "tests" / "scenarios" / "tasks"
@@ -357,22 +358,27 @@ def _target_course(n: float = -3000, e: float = -5000, heading: float = 45.0) ->
     return pts
 
 
-def escort() -> Scenario:
-    course = _target_course()
-    road = impact.LineOfInterest(
-        LineID=40, Line=[loc(a, b) for a, b in course], LineLabel="the target's road"
-    )
-    prescribed = [
+def _waypoints(points: list[tuple[float, float]]) -> list[cmasi.Waypoint]:
+    """The target's expected route as waypoints 1..n, the last one looping on itself."""
+    return [
         cmasi.Waypoint(
             Number=k + 1,
-            NextWaypoint=k + 2 if k + 1 < len(course) else k + 1,
+            NextWaypoint=min(k + 2, len(points)),
             Latitude=loc(a, b).Latitude,
             Longitude=loc(a, b).Longitude,
             Altitude=ALTITUDE,
             Speed=20.0,
         )
-        for k, (a, b) in enumerate(course)
+        for k, (a, b) in enumerate(points)
     ]
+
+
+def escort() -> Scenario:
+    course = _target_course()
+    road = impact.LineOfInterest(
+        LineID=40, Line=[loc(a, b) for a, b in course], LineLabel="the target's road"
+    )
+    prescribed = _waypoints(course)
     return Scenario(
         "escort",
         "EscortTask ahead of a target along a line of interest, and behind it on prescribed "
@@ -566,17 +572,7 @@ def mixed_flight() -> Scenario:
     aoi = impact.AreaOfInterest(AreaID=9, Area=square(2500, 2000, 250, 400), AreaLabel="field")
     poi = impact.PointOfInterest(PointID=20, Location=loc(-1500, 2500), PointLabel="spiral")
     course = _target_course()
-    prescribed = [
-        cmasi.Waypoint(
-            Number=k + 1,
-            NextWaypoint=min(k + 2, len(course)),
-            Latitude=loc(a, b).Latitude,
-            Longitude=loc(a, b).Longitude,
-            Altitude=ALTITUDE,
-            Speed=20.0,
-        )
-        for k, (a, b) in enumerate(course)
-    ]
+    prescribed = _waypoints(course)
     return Scenario(
         "mixed_flight",
         "Flown end to end: ImpactLineSearch, AngledAreaSearch, PatternSearch, Watch, Escort and "
@@ -652,18 +648,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=OUT)
     ap.add_argument("--check", action="store_true", help="exit 1 if the files are out of date")
     args = ap.parse_args(argv)
-    stale = []
-    for name, text in render().items():
-        path = args.out / name
-        if not path.exists() or path.read_text() != text:
-            stale.append(name)
-            if not args.check:
-                path.parent.mkdir(parents=True, exist_ok=True)
-                path.write_text(text)
-    if args.check and stale:
-        print("gen_task_scenarios: out of date: " + ", ".join(stale), file=sys.stderr)
-        return 1
-    return 0
+    return sync(render(), args.out, args.check, "gen_task_scenarios")
 
 
 if __name__ == "__main__":

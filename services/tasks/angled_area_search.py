@@ -18,7 +18,7 @@ from services.geometry.finite import non_finite
 from services.geometry.frame import LocalFrame
 from services.messages import cmasi, impact, route, uxtask
 from services.tasks import task_geometry as geo
-from services.tasks.area_search import LANE_OVERLAP, clip_lane, lane_passes
+from services.tasks.area_search import LANE_OVERLAP, clip_lane, lane_passes, piece_legs
 from services.tasks.impact_point_search import flyable
 from services.tasks.payloads import has_camera
 from services.tasks.task_service import OptionPlan, TaskService, register_task
@@ -87,31 +87,7 @@ def raster_legs(
     """Route constraints from RouteID 2: each lane piece inside the allowed airspace, joined to
     the previous one by a turn leg, at the vehicle's nominal altitude."""
     pieces = [(a, b, h) for start, end, h in passes for a, b in clip_lane(start, end, allowed)]
-
-    def point(p: Point2) -> cmasi.Location3D:
-        return geo.location(frame, p, config.NominalAltitude, config.NominalAltitudeType)
-
-    legs: list[route.RouteConstraints] = []
-    for k, (a, b, h) in enumerate(pieces):
-        if k > 0:
-            _, prev_end, prev_heading = pieces[k - 1]
-            legs.append(_leg(len(legs) + 2, point(prev_end), prev_heading, point(a), h))
-        legs.append(_leg(len(legs) + 2, point(a), h, point(b), h))
-    return legs
-
-
-def _leg(
-    rid: int, a: cmasi.Location3D, ha: float, b: cmasi.Location3D, hb: float
-) -> route.RouteConstraints:
-    return route.RouteConstraints(
-        RouteID=rid,
-        StartLocation=a,
-        StartHeading=ha,
-        UseStartHeading=True,
-        EndLocation=b,
-        EndHeading=hb,
-        UseEndHeading=True,
-    )
+    return piece_legs(pieces, frame, config)
 
 
 def usable_spacing(f: uxtask.SensorFootprint) -> float:

@@ -185,17 +185,7 @@ class CmasiAreaSearchTaskService(TaskService):
                 (a, b, h) for start, end, h in lanes for a, b in clip_lane(start, end, allowed)
             ]
             self._pieces[key] = pieces
-        legs: list[route.RouteConstraints] = []
-
-        def point(p: tuple[float, float]) -> cmasi.Location3D:
-            return geo.location(frame, p, config.NominalAltitude, config.NominalAltitudeType)
-
-        for k, (a, b, h) in enumerate(pieces):
-            if k > 0:
-                _, prev_end, prev_heading = pieces[k - 1]
-                legs.append(_leg(len(legs) + 2, point(prev_end), prev_heading, point(a), h))
-            legs.append(_leg(len(legs) + 2, point(a), h, point(b), h))
-        return legs
+        return piece_legs(pieces, frame, config)
 
     def while_active(self, state: cmasi.EntityState, first: bool) -> None:
         """Point the camera straight down for the whole search."""
@@ -209,6 +199,27 @@ class CmasiAreaSearchTaskService(TaskService):
             ]
             if actions:
                 self.command(state.ID, actions)
+
+
+def piece_legs(
+    pieces: list[tuple[tuple[float, float], tuple[float, float], float]],
+    frame,
+    config: cmasi.EntityConfiguration,
+) -> list[route.RouteConstraints]:
+    """Route constraints from RouteID 2 for lane pieces (start, end, heading): each piece, and
+    between two pieces the turn from one's end to the next one's start, headings held, at the
+    vehicle's nominal altitude."""
+
+    def point(p: tuple[float, float]) -> cmasi.Location3D:
+        return geo.location(frame, p, config.NominalAltitude, config.NominalAltitudeType)
+
+    legs: list[route.RouteConstraints] = []
+    for k, (a, b, h) in enumerate(pieces):
+        if k > 0:
+            _, prev_end, prev_heading = pieces[k - 1]
+            legs.append(_leg(len(legs) + 2, point(prev_end), prev_heading, point(a), h))
+        legs.append(_leg(len(legs) + 2, point(a), h, point(b), h))
+    return legs
 
 
 def _leg(

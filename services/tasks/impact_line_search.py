@@ -13,10 +13,10 @@ import math
 from shapely.geometry import LineString, Point
 
 from services.geometry.finite import non_finite
-from services.messages import cmasi, impact, route, uxnative, uxtask
+from services.messages import cmasi, impact, uxnative, uxtask
 from services.tasks import task_geometry as geo
 from services.tasks.impact_point_search import cost_ms, flyable, on_earth
-from services.tasks.line_search import STARE_UPDATE_M, offset_line, simplify
+from services.tasks.line_search import STARE_UPDATE_M, offset_line, polyline_legs, simplify
 from services.tasks.payloads import gimbal_ids, has_camera
 from services.tasks.task_service import OptionPlan, TaskService, register_task
 from services.tasks.zone_limits import allowed_area, inside
@@ -113,18 +113,7 @@ class ImpactLineSearchTaskService(TaskService):
         def point(p: Point2) -> cmasi.Location3D:
             return geo.location(frame, p, lead.NominalAltitude, lead.NominalAltitudeType)
 
-        legs = [
-            route.RouteConstraints(
-                RouteID=k + 2,
-                StartLocation=point(a),
-                StartHeading=geo.bearing_deg(a, b),
-                UseStartHeading=False,
-                EndLocation=point(b),
-                EndHeading=geo.bearing_deg(a, b),
-                UseEndHeading=False,
-            )
-            for k, (a, b) in enumerate(zip(path, path[1:], strict=False))
-        ]
+        legs = polyline_legs(path, point)
         cost = cost_ms(geo.polyline_length(path), lead.NominalSpeed)
         plan = self.add_option(
             legs[0].StartLocation,

@@ -7,6 +7,7 @@ be for the camera to see it, and flown forward and reversed (two options, one ``
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 from shapely.geometry import LineString, Point
 
@@ -72,6 +73,25 @@ def offset_line(
     return out
 
 
+def polyline_legs(
+    path: list[Point2], point: Callable[[Point2], cmasi.Location3D]
+) -> list[route.RouteConstraints]:
+    """One straight route constraint per segment of ``path``, RouteIDs from 2, each along its
+    own bearing (headings not held: the planner flies it as the line goes)."""
+    return [
+        route.RouteConstraints(
+            RouteID=k + 2,
+            StartLocation=point(a),
+            StartHeading=geo.bearing_deg(a, b),
+            UseStartHeading=False,
+            EndLocation=point(b),
+            EndHeading=geo.bearing_deg(a, b),
+            UseEndHeading=False,
+        )
+        for k, (a, b) in enumerate(zip(path, path[1:], strict=False))
+    ]
+
+
 @register_task
 class CmasiLineSearchTaskService(TaskService):
     """Options: per group and view angle, the offset line forward and reversed."""
@@ -125,18 +145,7 @@ class CmasiLineSearchTaskService(TaskService):
         def point(p: Point2) -> cmasi.Location3D:
             return geo.location(frame, p, lead.NominalAltitude, lead.NominalAltitudeType)
 
-        legs = [
-            route.RouteConstraints(
-                RouteID=k + 2,
-                StartLocation=point(a),
-                StartHeading=geo.bearing_deg(a, b),
-                UseStartHeading=False,
-                EndLocation=point(b),
-                EndHeading=geo.bearing_deg(a, b),
-                UseEndHeading=False,
-            )
-            for k, (a, b) in enumerate(zip(path, path[1:], strict=False))
-        ]
+        legs = polyline_legs(path, point)
         speed = lead.NominalSpeed
         cost = int(geo.polyline_length(path) / speed * 1000.0) if speed > 0 else 0
         self.add_option(

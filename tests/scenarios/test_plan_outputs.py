@@ -63,9 +63,7 @@ def test_rrd_verifies_and_holds_zones_tasks_and_routes(tmp_path):
         assert entity in printed.stdout
 
 
-def test_a_cfg_listing_the_diagram_service_draws_each_response_in_its_work_folder(
-    tmp_path, capsys
-):
+def test_a_cfg_listing_the_diagram_service_draws_each_response_in_its_work_folder(tmp_path, capsys):
     assert main(["plan", str(TEMPLATE)]) == 0  # the test runs in tmp_path
     folder = tmp_path / "AutomationDiagramDataService"
     names = sorted(p.name for p in folder.iterdir())

@@ -8,6 +8,7 @@ north-east across the map), vehicles 5 and 6 rendezvous (task 41) from 8 km and 
 from __future__ import annotations
 
 import bisect
+import json
 import math
 
 import pytest
@@ -42,10 +43,15 @@ def _arrival_ms(station, vid: int, where) -> int:
 
 
 @pytest.fixture(scope="module")
-def mixed():
-    station, ok = fly_scenario(_cfg("mixed_flight"), speedup=60, timeout_s=240, standing_s=120)
+def mixed(tmp_path_factory):
+    log = tmp_path_factory.mktemp("mixed") / "bus.jsonl"
+    station, ok = fly_scenario(
+        _cfg("mixed_flight"), speedup=60, timeout_s=240, standing_s=120, log_path=str(log)
+    )
     print(summary_table(station))
-    return station, ok, flight_json(station)
+    out = flight_json(station)
+    out["bus"] = [json.loads(line) for line in log.read_text().splitlines()]
+    return station, ok, out
 
 
 def test_static_tasks_complete_and_dynamic_ones_hold(mixed):
@@ -88,20 +94,23 @@ def test_watcher_stays_near_the_moving_target_and_the_escort_ahead_of_it(mixed):
     def gap(samples):
         return max(math.dist(s[1:], target_at(s[0])) for s in samples)
 
-    heading = math.radians(45.0)  # the target's course: the escort's point is ahead along it
-    ahead = [
-        (n - target_at(t)[0]) * math.cos(heading) + (e - target_at(t)[1]) * math.sin(heading)
-        for t, n, e in escort
-    ]
-    mean_ahead = sum(ahead) / len(ahead)
-    print(
-        f"last 120 s: watcher within {gap(watcher):.0f} m, escort within {gap(escort):.0f} m, "
-        f"escort on average {mean_ahead:.0f} m ahead"
-    )
+    print(f"last 120 s: watcher within {gap(watcher):.0f} m, escort within {gap(escort):.0f} m")
     assert gap(watcher) < 1500 and gap(escort) < 1500
-    # the escort circles (200 m) a point 500 m ahead that it re-plans once the target is 400 m
-    # on: on average it is ahead, never left behind by more than its circle
-    assert mean_ahead > -200
+    # each escort re-plan sends the escort to a point 500 m ahead of the target along its course
+    frame = station.scenario.context.frame
+    heading, last, ahead = math.radians(45.0), None, []
+    for line in out["bus"]:
+        msg = line["msg"]
+        if msg["LmcpType"] == "afrl.cmasi.AirVehicleState" and msg["ID"] == 10:
+            last = frame.to_ne(msg["Location"]["Latitude"], msg["Location"]["Longitude"])
+        elif msg["LmcpType"] == "afrl.cmasi.MissionCommand" and line["from"].startswith(
+            "EscortTaskService"
+        ):
+            end = msg["WaypointList"][-1]
+            n, e = frame.to_ne(end["Latitude"], end["Longitude"])
+            ahead.append((n - last[0]) * math.cos(heading) + (e - last[1]) * math.sin(heading))
+    print(f"escort re-plans: points {min(ahead):.0f}..{max(ahead):.0f} m ahead of the target")
+    assert len(ahead) >= 3 and all(400 < a < 520 for a in ahead)
 
 
 def test_rendezvous_vehicles_arrive_within_10_s_of_each_other(mixed):

@@ -146,6 +146,23 @@ def test_mission_current_through_the_seq_map():
     assert (fed(a, 6).CurrentWaypoint, fed(a, 6).AssociatedTasks) == (0, [])
 
 
+def test_mission_current_during_an_upload_is_read_through_neither_map():
+    """While a replacement goes up the vehicle may already count in the new list (same item
+    count as the old one): read through the old map, seq 0 would take it off its task."""
+    m = mission_items(command())
+    a = TelemetryAssembler(2)
+    a.set_mission(m)
+    a.feed("MISSION_CURRENT", dict(seq=2, total=5, mission_state=3))
+    assert (fed(a, 1).CurrentWaypoint, fed(a, 1).AssociatedTasks) == (12, [4])
+    a.uploading = True
+    a.feed("MISSION_CURRENT", dict(seq=0, total=5, mission_state=3))
+    assert (fed(a, 2).CurrentWaypoint, fed(a, 2).AssociatedTasks) == (12, [4])
+    a.set_mission(m)
+    a.uploading = False
+    a.feed("MISSION_CURRENT", dict(seq=4, total=5, mission_state=3))
+    assert (fed(a, 3).CurrentWaypoint, fed(a, 3).AssociatedTasks) == (13, [4, 5])
+
+
 def test_route_only_renumbers_and_keeps_the_map():
     m = mission_items(command())
     r, dropped = route_only(m)
