@@ -615,6 +615,37 @@ def mixed_flight() -> Scenario:
     )
 
 
+def tasked_target() -> Scenario:
+    """The watched and escorted vehicle is itself tasked (as OpenUxAS's examples move theirs
+    with a search task): it flies an ImpactLineSearch while vehicle 3 watches it and vehicle 4
+    escorts it along its own mission (RouteID 0, no prescribed waypoints)."""
+    line = impact.LineOfInterest(
+        LineID=8, Line=[loc(-1000, -3500), loc(0, -2500), loc(1500, -1500)], LineLabel="road"
+    )
+    return Scenario(
+        "tasked_target",
+        "Watch and Escort of a vehicle that flies its own ImpactLineSearch.",
+        [
+            *aircraft(10, -3000, -4000, 45.0, speed=20.0, label="searcher"),
+            *aircraft(3, -3500, -3000, 45.0, speed=25.0),
+            *aircraft(4, -2500, -4000, 45.0, speed=25.0),
+            *airspace(keep_out_centre=(3000.0, 3000.0)),
+            line,
+            impact.ImpactLineSearchTask(TaskID=21, Label="road", LineID=8, EligibleEntities=[10]),
+            impact.WatchTask(TaskID=31, Label="watch", WatchedEntityID=10, EligibleEntities=[3]),
+            impact.EscortTask(
+                TaskID=32,
+                Label="escort",
+                SupportedEntityID=10,
+                StandoffDistance=300.0,
+                EligibleEntities=[4],
+            ),
+            request([10], [21]),
+            request([3, 4], [31, 32]),
+        ],
+    )
+
+
 SCENARIOS: tuple[Callable[[], Scenario], ...] = (
     impact_point,
     impact_line,
@@ -627,6 +658,7 @@ SCENARIOS: tuple[Callable[[], Scenario], ...] = (
     blockade,
     rendezvous,
     coordination,
+    tasked_target,
     mixed_flight,
 )
 

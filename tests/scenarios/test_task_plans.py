@@ -34,6 +34,7 @@ EXPECTED = {
     "blockade": {37: "BlockadeTask"},
     "rendezvous": {41: "RendezvousTask"},
     "coordination": {51: "PointSearchTask", 52: "PointSearchTask"},
+    "tasked_target": {21: "ImpactLineSearchTask", 31: "WatchTask", 32: "EscortTask"},
     "mixed_flight": {
         21: "ImpactLineSearchTask",
         22: "AngledAreaSearchTask",

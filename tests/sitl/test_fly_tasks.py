@@ -151,3 +151,21 @@ def test_blockade_vehicles_stand_between_target_and_protected_location():
         span = math.dist(target[1:], protected)
         print(f"blocker {vid}: {to_target:.0f} m to target, {to_protected:.0f} m to protected")
         assert to_target + to_protected < span + 1500
+
+
+@pytest.mark.timeout(300)
+def test_watch_and_escort_follow_a_vehicle_that_flies_its_own_search():
+    """tasked_target: vehicle 10 flies an ImpactLineSearch; 3 watches it and 4 escorts it along
+    its own mission (the AutomationResponse's MissionCommand is the path)."""
+    station, ok = fly_scenario(_cfg("tasked_target"), speedup=60, timeout_s=200, standing_s=60)
+    assert ok, summary_table(station)
+    out = flight_json(station)
+    assert 21 in out["TasksCompleted"] and {31, 32} <= set(out["TasksActive"])
+    replans = {t: s.replans for t in REPLANNERS for s in _task_services(station, t)}
+    uploads = {v["ID"]: (v["Uploads"], v["Replacements"]) for v in out["Vehicles"]}
+    print(f"re-plans {replans}, uploads {uploads}")
+    assert all(n >= 3 for n in replans.values()) and uploads[10] == (1, 0)
+    assert uploads[3][1] >= 3 and uploads[4][1] >= 3
+    end = _ne(station, 10)[-1][1:]
+    for vid in (3, 4):
+        assert math.dist(_ne(station, vid)[-1][1:], end) < 1500

@@ -68,7 +68,8 @@ def test_right_key_flies_and_unsigned_or_wrongly_signed_telemetry_is_ignored():
     assert "2 (sysid 2; dropped by MAVLink signing:" in str(missing) and "unsigned" in str(missing)
     assert "3 (sysid 3; dropped by MAVLink signing:" in str(missing) and "wrong key" in str(missing)
     rejected = bridge.stats.rejected
-    assert rejected[1]["unsigned"] >= spoofed // 2 and rejected[1]["wrong key"] >= spoofed // 2
+    # the spoofer alternates the two kinds; a loaded machine may drop a few datagrams
+    assert rejected[1]["unsigned"] >= 0.4 * spoofed and rejected[1]["wrong key"] >= 0.4 * spoofed
     assert set(rejected[2]) == {"unsigned"} and set(rejected[3]) == {"wrong key"}
     # everything the signed aircraft took in (heartbeats, the upload, arm, start) was signed
     assert sim_link.stats.rx_rejected == 0

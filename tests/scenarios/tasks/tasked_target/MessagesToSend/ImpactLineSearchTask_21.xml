@@ -1,0 +1,17 @@
+<ImpactLineSearchTask Series="IMPACT">
+    <TaskID>21</TaskID>
+    <Label>road</Label>
+    <EligibleEntities>
+        <int64>10</int64>
+    </EligibleEntities>
+    <RevisitRate>0.0</RevisitRate>
+    <Parameters/>
+    <Priority>0</Priority>
+    <Required>true</Required>
+    <DesiredWavelengthBands/>
+    <DwellTime>0</DwellTime>
+    <GroundSampleDistance>0.0</GroundSampleDistance>
+    <LineID>8</LineID>
+    <ViewAngleList/>
+    <UseInertialViewAngles>false</UseInertialViewAngles>
+</ImpactLineSearchTask>
