@@ -194,10 +194,12 @@ def test_a_mission_broadcast_mid_flight_replaces_the_vehicles_mission_and_is_flo
     flown = LineString(
         [_ne(frame, lat, lon) for t, lat, lon, _ in station.vehicles[1].track if t >= t_sent]
     )
-    for wp in replacement.WaypointList[:3]:  # within the 30 m acceptance radius, and a margin
+    # reached (MISSION_ITEM_REACHED, above), and flown past within twice the 30 m acceptance
+    # radius: the autopilot turns for the next leg before it is over the point
+    for wp in replacement.WaypointList[:3]:
         closest = flown.distance(Point(_ne(frame, wp.Latitude, wp.Longitude)))
         print(f"waypoint {wp.Number}: flown within {closest:.1f} m")
-        assert closest < 45, (wp.Number, closest)
+        assert closest < 60, (wp.Number, closest)
     assert station.progress.completed[TASK] > t_sent  # completed on the new waypoints
     _check_no_errors(station)
 
