@@ -20,9 +20,12 @@ def scenarios_dir() -> Path:
     return SCENARIOS
 
 
-@pytest.fixture(autouse=True)
-def _work_in_tmp(request, tmp_path, monkeypatch):
-    """Unit and scenario tests run the CLI, which writes a cfg's AutomationDiagrams into the
-    working folder (as OpenUxAS writes into its work folder): keep them out of the repository."""
-    if request.path.parent.name in ("unit", "scenarios"):
-        monkeypatch.chdir(tmp_path)
+@pytest.fixture(autouse=True, scope="session")
+def _work_in_tmp(tmp_path_factory):
+    """The tests run in a folder of their own: the CLI writes a cfg's AutomationDiagrams into
+    the working folder (as OpenUxAS writes into its work folder), and nothing a test writes
+    belongs in the repository. Tests name repository files by absolute path (ROOT)."""
+    before = os.getcwd()
+    os.chdir(tmp_path_factory.mktemp("cwd"))
+    yield
+    os.chdir(before)

@@ -63,8 +63,11 @@ def test_rrd_verifies_and_holds_zones_tasks_and_routes(tmp_path):
         assert entity in printed.stdout
 
 
-def test_a_cfg_listing_the_diagram_service_draws_each_response_in_its_work_folder(tmp_path, capsys):
-    assert main(["plan", str(TEMPLATE)]) == 0  # the test runs in tmp_path
+def test_a_cfg_listing_the_diagram_service_draws_each_response_in_its_work_folder(
+    tmp_path, capsys, monkeypatch
+):
+    monkeypatch.chdir(tmp_path)
+    assert main(["plan", str(TEMPLATE)]) == 0
     folder = tmp_path / "AutomationDiagramDataService"
     names = sorted(p.name for p in folder.iterdir())
     assert names == [

@@ -13,16 +13,19 @@ from test_sim_client import Gcs, free_port
 
 import vehicles
 from sim.runner import READY_PREFIX, SimProcess, SimRunner, main
+from tests.conftest import ROOT
+
+DEFAULT_TOML = str(ROOT / "vehicles/default.toml")
 
 
 @pytest.mark.parametrize(
     ("argv", "text"),
     [
         (["--vehicle", "/nonexistent.toml"], "no such file"),
-        (["--vehicle", "vehicles/default.toml", "--speedup", "-3"], "--speedup"),
-        (["--vehicle", "vehicles/default.toml", "--port", "70000"], "--port"),
+        (["--vehicle", DEFAULT_TOML, "--speedup", "-3"], "--speedup"),
+        (["--vehicle", DEFAULT_TOML, "--port", "70000"], "--port"),
         (["--speedup", "2"], "required"),
-        (["--vehicle", "vehicles/default.toml", "--duration", "abc"], "invalid float"),
+        (["--vehicle", DEFAULT_TOML, "--duration", "abc"], "invalid float"),
     ],
 )
 def test_bad_input_exits_2_with_one_line(capsys, argv, text):
