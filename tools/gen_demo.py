@@ -17,6 +17,7 @@ from pathlib import Path
 from services.geometry.frame import LocalFrame
 from services.messages import cmasi, write_xml
 from tools.generated import sync
+from tools.scenario_parts import air_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "gcs" / "demo"
@@ -31,51 +32,7 @@ def loc(n: float, e: float, alt: float = 0.0) -> cmasi.Location3D:
 
 
 def vehicle(vid: int, n: float, e: float, heading: float) -> tuple[cmasi.LmcpObject, ...]:
-    camera = cmasi.CameraConfiguration(
-        PayloadID=vid * 10 + 1,
-        SupportedWavelengthBand=cmasi.WavelengthBand.EO,
-        FieldOfViewMode=cmasi.FOVOperationMode.Discrete,
-        MinHorizontalFieldOfView=10.0,
-        MaxHorizontalFieldOfView=45.0,
-        DiscreteHorizontalFieldOfViewList=[45.0, 22.0, 10.0],
-        VideoStreamHorizontalResolution=1024,
-        VideoStreamVerticalResolution=768,
-    )
-    gimbal = cmasi.GimbalConfiguration(
-        PayloadID=vid * 10,
-        MinAzimuth=-180.0,
-        MaxAzimuth=180.0,
-        IsAzimuthClamped=True,
-        MinElevation=-100.0,
-        MaxElevation=10.0,
-        IsElevationClamped=True,
-        MaxAzimuthSlewRate=120.0,
-        MaxElevationSlewRate=120.0,
-        ContainedPayloadList=[camera.PayloadID],
-    )
-    profile = cmasi.FlightProfile(Name="cruise", Airspeed=SPEED, MaxBankAngle=20.0, EnergyRate=0.02)
-    config = cmasi.AirVehicleConfiguration(
-        ID=vid,
-        Label=f"UAV{vid}",
-        NominalSpeed=SPEED,
-        NominalAltitude=ALTITUDE,
-        NominalAltitudeType=cmasi.AltitudeType.MSL,
-        MinimumSpeed=19.0,
-        MaximumSpeed=35.0,
-        NominalFlightProfile=profile,
-        PayloadConfigurationList=[camera, gimbal],
-    )
-    state = cmasi.AirVehicleState(
-        ID=vid,
-        Heading=heading,
-        Course=heading,
-        Airspeed=SPEED,
-        Groundspeed=SPEED,
-        Location=loc(n, e, ALTITUDE),
-        EnergyAvailable=100.0,
-        PayloadStateList=[cmasi.GimbalState(PayloadID=gimbal.PayloadID, Elevation=-60.0)],
-    )
-    return config, state
+    return air_vehicle(vid, loc(n, e, ALTITUDE), heading, speed=SPEED, max_speed=35.0)
 
 
 def scenario() -> list[tuple[str, cmasi.LmcpObject]]:

@@ -13,200 +13,31 @@ road map for the cordon, a radio tower for the relay.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from pathlib import Path
 
-from services.geometry.frame import LocalFrame
-from services.messages import LmcpObject, cmasi, impact, uxtask, vehicles, write_xml
+from services.messages import LmcpObject, cmasi, impact, uxtask
 from tools.generated import sync
+from tools.scenario_parts import Scenario
+from tools.scenario_parts import render as render_scenarios
+from tools.task_scenario_world import (
+    ALTITUDE,
+    SPEED,
+    aircraft,
+    airspace,
+    course_waypoints,
+    ground_vehicle,
+    loc,
+    request,
+    road_grid_osm,
+    square,
+    target_course,
+    target_vehicle,
+)
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "tests" / "scenarios" / "tasks"
-ORIGIN = LocalFrame(35.0500, -117.6000)  # open desert; ground taken as 0 m MSL
-ALTITUDE = 300.0
-SPEED = 22.0
-REGION = 100
-PIPELINE = (
-    '<Service Type="TaskManagerService"/>',
-    '<Service Type="AutomationRequestValidatorService" MaxResponseTime_ms="60000"/>',
-    '<Service Type="SensorManagerService"/>',
-    '<Service Type="RouteAggregatorService"/>',
-    '<Service Type="RoutePlannerVisibilityService" MinimumWaypointSeparation_m="50.0"/>',
-    '<Service Type="AssignmentTreeBranchBoundService" CostFunction="MINMAX"/>',
-    '<Service Type="PlanBuilderService" AssignmentStartPointLead_m="50.0"/>',
-)
-
-
-def loc(n: float, e: float, alt: float = 0.0) -> cmasi.Location3D:
-    lat, lon = ORIGIN.to_latlon(n, e)
-    return cmasi.Location3D(Latitude=round(lat, 7), Longitude=round(lon, 7), Altitude=alt)
-
-
-def aircraft(
-    vid: int, n: float, e: float, heading: float, speed: float = SPEED, label: str = ""
-) -> list[LmcpObject]:
-    """An AirVehicleConfiguration (gimballed EO camera) and its AirVehicleState."""
-    camera = cmasi.CameraConfiguration(
-        PayloadID=vid * 10 + 1,
-        SupportedWavelengthBand=cmasi.WavelengthBand.EO,
-        FieldOfViewMode=cmasi.FOVOperationMode.Discrete,
-        MinHorizontalFieldOfView=10.0,
-        MaxHorizontalFieldOfView=45.0,
-        DiscreteHorizontalFieldOfViewList=[45.0, 22.0, 10.0],
-        VideoStreamHorizontalResolution=1024,
-        VideoStreamVerticalResolution=768,
-    )
-    gimbal = cmasi.GimbalConfiguration(
-        PayloadID=vid * 10,
-        MinAzimuth=-180.0,
-        MaxAzimuth=180.0,
-        IsAzimuthClamped=True,
-        MinElevation=-100.0,
-        MaxElevation=10.0,
-        IsElevationClamped=True,
-        MaxAzimuthSlewRate=120.0,
-        MaxElevationSlewRate=120.0,
-        ContainedPayloadList=[camera.PayloadID],
-    )
-    config = cmasi.AirVehicleConfiguration(
-        ID=vid,
-        Label=label or f"UAV{vid}",
-        NominalSpeed=speed,
-        NominalAltitude=ALTITUDE,
-        NominalAltitudeType=cmasi.AltitudeType.MSL,
-        MinimumSpeed=19.0,
-        MaximumSpeed=30.0,
-        NominalFlightProfile=cmasi.FlightProfile(
-            Name="cruise", Airspeed=speed, MaxBankAngle=20.0, EnergyRate=0.02
-        ),
-        PayloadConfigurationList=[camera, gimbal],
-    )
-    state = cmasi.AirVehicleState(
-        ID=vid,
-        Heading=heading,
-        Course=heading,
-        Airspeed=speed,
-        Groundspeed=speed,
-        Location=loc(n, e, ALTITUDE),
-        EnergyAvailable=100.0,
-        PayloadStateList=[cmasi.GimbalState(PayloadID=gimbal.PayloadID, Elevation=-60.0)],
-    )
-    return [config, state]
-
-
-def ground_vehicle(vid: int, n: float, e: float) -> list[LmcpObject]:
-    config = vehicles.GroundVehicleConfiguration(
-        ID=vid,
-        Label=f"UGV{vid}",
-        NominalSpeed=8.0,
-        NominalAltitude=0.0,
-        NominalAltitudeType=cmasi.AltitudeType.AGL,
-        MinimumSpeed=0.0,
-        MaximumSpeed=12.0,
-    )
-    state = vehicles.GroundVehicleState(
-        ID=vid, Heading=0.0, Groundspeed=0.0, Location=loc(n, e, 0.0), EnergyAvailable=100.0
-    )
-    return [config, state]
-
-
-def square(n: float, e: float, half_n: float, half_e: float) -> cmasi.Polygon:
-    corners = [(n - half_n, e - half_e), (n - half_n, e + half_e), (n + half_n, e + half_e)]
-    corners.append((n + half_n, e - half_e))
-    return cmasi.Polygon(BoundaryPoints=[loc(a, b) for a, b in corners])
-
-
-def airspace(keep_out_centre=(1500.0, -1500.0)) -> list[LmcpObject]:
-    """A 14 km keep-in square, a 600 m keep-out square ("hill"), operating region 100."""
-    keep_in = cmasi.KeepInZone(
-        ZoneID=1,
-        Label="range",
-        MaxAltitude=2000.0,
-        Boundary=cmasi.Rectangle(CenterPoint=loc(0, 0), Width=14000.0, Height=14000.0),
-    )
-    hill = cmasi.KeepOutZone(
-        ZoneID=2,
-        Label="hill",
-        MaxAltitude=2000.0,
-        Boundary=square(*keep_out_centre, 300.0, 300.0),
-    )
-    region = cmasi.OperatingRegion(ID=REGION, KeepInAreas=[1], KeepOutAreas=[2])
-    return [keep_in, hill, region]
-
-
-def request(entities: list[int], tasks: list[int], relationships: str = "") -> LmcpObject:
-    return cmasi.AutomationRequest(
-        EntityList=entities,
-        TaskList=tasks,
-        TaskRelationships=relationships,
-        OperatingRegion=REGION,
-        RedoAllTasks=True,
-    )
-
-
-@dataclass
-class Scenario:
-    """One cfg + MessagesToSend: messages in send order; requests go after a pause."""
-
-    name: str
-    about: str
-    messages: list[LmcpObject]
-    extra_services: list[str] = field(default_factory=list)
-    extra_files: dict[str, str] = field(default_factory=dict)
-    request_gap_ms: int = 1000
-    entity_id: int = 100  # the cfg root's EntityID: which UxAS node runs the scenario
-
-    def files(self) -> list[tuple[str, LmcpObject, int]]:
-        """(file name, message, SendTime_ms): the world from 100 ms on, 10 ms apart; requests
-        from 5 s on, ``request_gap_ms`` apart, once every task is initialised."""
-        out, t_world, t_request, seen = [], 90, 5000 - self.request_gap_ms, {}
-        for msg in self.messages:
-            if isinstance(msg, REQUESTS):
-                t_request += self.request_gap_ms
-                t = t_request
-            else:
-                t_world += 10
-                t = t_world
-            base = f"{msg.LMCP_NAME}_{_ident(msg)}"
-            seen[base] = seen.get(base, 0) + 1
-            name = base + (f"_{seen[base]}" if seen[base] > 1 else "") + ".xml"
-            out.append((name, msg, t))
-        return out
-
-
-REQUESTS = (
-    cmasi.AutomationRequest,
-    uxtask.CoordinatedAutomationRequest,
-    impact.BatchSummaryRequest,
-    uxtask.AssignmentCoordination,
-)
-
-
-def _ident(msg: LmcpObject) -> str:
-    for key in ("TaskID", "ID", "ZoneID", "PointID", "LineID", "AreaID", "RequestID"):
-        value = getattr(msg, key, None)
-        if isinstance(value, int) and value:
-            return str(value)
-    return "0"
-
-
-def cfg_text(s: Scenario) -> str:
-    lines = [
-        '<?xml version="1.0" encoding="UTF-8"?>',
-        f"<!-- {s.about} Written by tools/gen_task_scenarios.py. -->",
-        f'<UxAS EntityID="{s.entity_id}" FormatVersion="1.0" EntityType="Aircraft">',
-    ]
-    lines += [f"    {x}" for x in (*PIPELINE, *s.extra_services)]
-    lines.append('    <Service Type="SendMessagesService" PathToMessageFiles="MessagesToSend/">')
-    for name, _msg, t in s.files():
-        lines.append(f'        <Message MessageFileName="{name}" SendTime_ms="{t}"/>')
-    lines += ["    </Service>", "</UxAS>", ""]
-    return "\n".join(lines)
-
-
 # -- the scenarios ------------------------------------------------------------------------------
 
 
@@ -244,10 +75,35 @@ def impact_point() -> Scenario:
     )
 
 
-def impact_line() -> Scenario:
+def _wadi() -> list[LmcpObject]:
+    """A line of interest and its ImpactLineSearch (task 21)."""
     line = impact.LineOfInterest(
         LineID=8, Line=[loc(-1000, -3500), loc(0, -2500), loc(500, -3500)], LineLabel="wadi"
     )
+    return [line, impact.ImpactLineSearchTask(TaskID=21, Label="wadi", LineID=8)]
+
+
+def _field() -> list[LmcpObject]:
+    """An area of interest and its AngledAreaSearch at a 30° sweep (task 22)."""
+    aoi = impact.AreaOfInterest(AreaID=9, Area=square(2500, 2000, 250, 400), AreaLabel="field")
+    task = impact.AngledAreaSearchTask(TaskID=22, Label="field", SearchAreaID=9, SweepAngle=30.0)
+    return [aoi, task]
+
+
+def _spiral() -> list[LmcpObject]:
+    """A point of interest and a 300 m spiral PatternSearch about it (task 23)."""
+    poi = impact.PointOfInterest(PointID=20, Location=loc(-1500, 2500), PointLabel="spiral")
+    task = impact.PatternSearchTask(
+        TaskID=23,
+        Label="spiral",
+        SearchLocationID=20,
+        Pattern=impact.AreaSearchPattern.Spiral,
+        Extent=300.0,
+    )
+    return [poi, task]
+
+
+def impact_line() -> Scenario:
     return Scenario(
         "impact_line",
         "ImpactLineSearch along a line of interest.",
@@ -255,15 +111,13 @@ def impact_line() -> Scenario:
             *aircraft(1, -3000, -1000, 0.0),
             *aircraft(2, -3000, 1000, 0.0),
             *airspace(),
-            line,
-            impact.ImpactLineSearchTask(TaskID=21, Label="wadi", LineID=8),
+            *_wadi(),
             request([1, 2], [21]),
         ],
     )
 
 
 def angled_area() -> Scenario:
-    aoi = impact.AreaOfInterest(AreaID=9, Area=square(2500, 2000, 250, 400), AreaLabel="field")
     return Scenario(
         "angled_area",
         "AngledAreaSearch of an area of interest at a 30 degree sweep.",
@@ -271,8 +125,7 @@ def angled_area() -> Scenario:
             *aircraft(1, -3000, -1000, 0.0),
             *aircraft(2, -3000, 1000, 0.0),
             *airspace(),
-            aoi,
-            impact.AngledAreaSearchTask(TaskID=22, Label="field", SearchAreaID=9, SweepAngle=30.0),
+            *_field(),
             request([1, 2], [22]),
         ],
     )
@@ -318,11 +171,6 @@ def pattern_search() -> Scenario:
     )
 
 
-def _target(vid: int = 10) -> list[LmcpObject]:
-    """A vehicle no request names: in `gcs fly` it flies on its initial course (north-east)."""
-    return aircraft(vid, -3000, -5000, 45.0, speed=20.0, label=f"target{vid}")
-
-
 def watch() -> Scenario:
     return Scenario(
         "watch",
@@ -331,7 +179,7 @@ def watch() -> Scenario:
             *aircraft(1, -5000, -3000, 0.0),
             *aircraft(2, -4000, 2000, 0.0),
             *aircraft(3, -4000, 3000, 0.0),
-            *_target(),
+            *target_vehicle(),
             *airspace(),
             impact.WatchTask(TaskID=31, Label="watch", WatchedEntityID=10, EligibleEntities=[1]),
             impact.MultiVehicleWatchTask(
@@ -347,38 +195,12 @@ def watch() -> Scenario:
     )
 
 
-def _target_course(n: float = -3000, e: float = -5000, heading: float = 45.0) -> list:
-    step = 2000.0
-    pts = []
-    for k in range(6):
-        d = k * step
-        pts.append(
-            (n + d * math.cos(math.radians(heading)), e + d * math.sin(math.radians(heading)))
-        )
-    return pts
-
-
-def _waypoints(points: list[tuple[float, float]]) -> list[cmasi.Waypoint]:
-    """The target's expected route as waypoints 1..n, the last one looping on itself."""
-    return [
-        cmasi.Waypoint(
-            Number=k + 1,
-            NextWaypoint=min(k + 2, len(points)),
-            Latitude=loc(a, b).Latitude,
-            Longitude=loc(a, b).Longitude,
-            Altitude=ALTITUDE,
-            Speed=20.0,
-        )
-        for k, (a, b) in enumerate(points)
-    ]
-
-
 def escort() -> Scenario:
-    course = _target_course()
+    course = target_course()
     road = impact.LineOfInterest(
         LineID=40, Line=[loc(a, b) for a, b in course], LineLabel="the target's road"
     )
-    prescribed = _waypoints(course)
+    prescribed = course_waypoints(course)
     return Scenario(
         "escort",
         "EscortTask ahead of a target along a line of interest, and behind it on prescribed "
@@ -386,7 +208,7 @@ def escort() -> Scenario:
         [
             *aircraft(1, -5000, -5000, 45.0),
             *aircraft(2, -5000, -4000, 45.0),
-            *_target(),
+            *target_vehicle(),
             *airspace(),
             road,
             impact.EscortTask(
@@ -420,45 +242,13 @@ def comm_relay() -> Scenario:
         "CommRelayTask between a radio tower and a moving vehicle.",
         [
             *aircraft(1, -5000, 1000, 0.0),
-            *_target(),
+            *target_vehicle(),
             tower,
             tower_state,
             *airspace(),
             impact.CommRelayTask(TaskID=35, Label="relay", SupportedEntityID=10, TowerID=50),
             request([1], [35]),
         ],
-    )
-
-
-def road_grid_osm(centre=(0.0, 0.0), n_lines: int = 5, spacing: float = 400.0) -> str:
-    """A square grid of two-way residential roads, n_lines each way, as an OSM XML file."""
-    half = (n_lines - 1) / 2.0
-    nodes, ways = [], []
-    ident = {}
-    for i in range(n_lines):
-        for j in range(n_lines):
-            nid = 1 + i * n_lines + j
-            ident[i, j] = nid
-            lat, lon = ORIGIN.to_latlon(
-                centre[0] + (i - half) * spacing, centre[1] + (j - half) * spacing
-            )
-            nodes.append(f'  <node id="{nid}" lat="{lat:.9f}" lon="{lon:.9f}"/>')
-    wid = 100
-    for i in range(n_lines):
-        for line in ([ident[i, j] for j in range(n_lines)], [ident[j, i] for j in range(n_lines)]):
-            refs = "".join(f'<nd ref="{r}"/>' for r in line)
-            ways.append(f'  <way id="{wid}">{refs}<tag k="highway" v="residential"/></way>')
-            wid += 1
-    return "\n".join(
-        [
-            '<?xml version="1.0" encoding="UTF-8"?>',
-            "<!-- A 5 x 5 grid of roads 400 m apart: written by tools/gen_task_scenarios.py. -->",
-            '<osm version="0.6" generator="gen_task_scenarios">',
-            *nodes,
-            *ways,
-            "</osm>",
-            "",
-        ]
     )
 
 
@@ -486,7 +276,7 @@ def blockade() -> Scenario:
         [
             *aircraft(1, 1000, -800, 225.0),
             *aircraft(2, 1000, 800, 225.0),
-            *_target(),
+            *target_vehicle(),
             *airspace(),
             impact.BlockadeTask(
                 TaskID=37,
@@ -566,13 +356,8 @@ def coordination() -> Scenario:
 def mixed_flight() -> Scenario:
     """The flown scenario: static IMPACT searches, a Watch and an Escort of a moving target, and a
     rendezvous, each in its own request."""
-    line = impact.LineOfInterest(
-        LineID=8, Line=[loc(-1000, -3500), loc(0, -2500), loc(500, -3500)], LineLabel="wadi"
-    )
-    aoi = impact.AreaOfInterest(AreaID=9, Area=square(2500, 2000, 250, 400), AreaLabel="field")
-    poi = impact.PointOfInterest(PointID=20, Location=loc(-1500, 2500), PointLabel="spiral")
-    course = _target_course()
-    prescribed = _waypoints(course)
+    course = target_course()
+    prescribed = course_waypoints(course)
     return Scenario(
         "mixed_flight",
         "Flown end to end: ImpactLineSearch, AngledAreaSearch, PatternSearch, Watch, Escort and "
@@ -584,20 +369,11 @@ def mixed_flight() -> Scenario:
             *aircraft(4, -2000, -4500, 45.0, speed=25.0),
             *aircraft(5, -4500, 3000, 0.0),
             *aircraft(6, -1000, 5500, 0.0),
-            *_target(),
+            *target_vehicle(),
             *airspace(),
-            line,
-            aoi,
-            poi,
-            impact.ImpactLineSearchTask(TaskID=21, Label="wadi", LineID=8),
-            impact.AngledAreaSearchTask(TaskID=22, Label="field", SearchAreaID=9, SweepAngle=30.0),
-            impact.PatternSearchTask(
-                TaskID=23,
-                Label="spiral",
-                SearchLocationID=20,
-                Pattern=impact.AreaSearchPattern.Spiral,
-                Extent=300.0,
-            ),
+            *_wadi(),
+            *_field(),
+            *_spiral(),
             impact.WatchTask(TaskID=31, Label="watch", WatchedEntityID=10, EligibleEntities=[3]),
             impact.EscortTask(
                 TaskID=32,
@@ -664,15 +440,7 @@ SCENARIOS: tuple[Callable[[], Scenario], ...] = (
 
 
 def render() -> dict[str, str]:
-    out: dict[str, str] = {}
-    for make in SCENARIOS:
-        s = make()
-        for name, msg, _t in s.files():
-            out[f"{s.name}/MessagesToSend/{name}"] = write_xml(msg)
-        for name, text in s.extra_files.items():
-            out[f"{s.name}/{name}"] = text
-        out[f"{s.name}/cfg_{s.name}.xml"] = cfg_text(s)
-    return out
+    return render_scenarios([make() for make in SCENARIOS])
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -18,11 +18,13 @@ Differences from the original, on purpose (§11 quirks):
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 from services.messages import cmasi, impact
 from services.tasks import task_geometry as geo
-from services.tasks.multi_vehicle_watch import GROUND_LIKE, TrackedTeamTask
+from services.tasks.holding import HOVERING
+from services.tasks.multi_vehicle_watch import TrackedTeamTask
 from services.tasks.task_service import register_task
 
 DEFAULT_PROTECTED_WEST_M = 100.0  # no ProtectedLocation: the point 100 m west of the entity
@@ -127,7 +129,7 @@ class BlockadeTaskService(TrackedTeamTask):
         where = geo.location(self.context.frame, point, alt, alt_type)
         speed = self.speed_of(state)
         config = self.configs.get(state.ID)
-        if isinstance(config, GROUND_LIKE):
+        if isinstance(config, HOVERING):
             kind, radius = cmasi.LoiterType.Hover, 0.0
         else:
             kind = cmasi.LoiterType.Circular
@@ -143,15 +145,9 @@ class BlockadeTaskService(TrackedTeamTask):
             TurnType=cmasi.TurnType.TurnShort,
             AssociatedTasks=[self.task_id],
         )
-        second = cmasi.Waypoint(
-            Latitude=where.Latitude,
-            Longitude=where.Longitude,
-            Altitude=alt,
-            AltitudeType=alt_type,
+        second = dataclasses.replace(
+            first,
             Number=2,
-            NextWaypoint=2,
-            Speed=speed,
-            TurnType=cmasi.TurnType.TurnShort,
             AssociatedTasks=[self.task_id],
             VehicleActionList=[
                 cmasi.LoiterAction(

@@ -31,6 +31,7 @@ from shapely.ops import nearest_points, unary_union
 from services.geometry.move_out import keep_out_polygons, move_out, r25
 from services.geometry.zones import ZoneError, zone_polygon
 from services.messages import cmasi, impact, route, uxtask, vehicles
+from services.tasks.holding import endless_loiter
 from services.tasks.payloads import gimbal_ids
 from services.tasks.task_service import OptionPlan, TaskService
 
@@ -40,7 +41,6 @@ OPTION_DEFAULTS = {
     "TargetMovementRecalculateThreshold_m": 400.0,
 }
 RING_FACTOR = 1.5  # MoveOut ring and offset, in loiter radii
-HOVERING = (vehicles.GroundVehicleConfiguration, vehicles.SurfaceVehicleConfiguration)
 
 
 class DynamicTaskService(TaskService):
@@ -169,24 +169,9 @@ class DynamicTaskService(TaskService):
         last = waypoints[-1]
         where = copy.deepcopy(plan.option.EndLocation)
         where.Altitude, where.AltitudeType = last.Altitude, last.AltitudeType
-        last.VehicleActionList.append(self.loiter_action(config, where))
+        last.VehicleActionList.append(endless_loiter(config, where, self.task_id))
         if self.task_id not in last.AssociatedTasks:
             last.AssociatedTasks.append(self.task_id)
-
-    def loiter_action(
-        self, config: cmasi.EntityConfiguration, where: cmasi.Location3D
-    ) -> cmasi.LoiterAction:
-        """Endless counter-clockwise loiter (ground and surface vehicles: hover) at ``where``."""
-        hover = isinstance(config, HOVERING)
-        return cmasi.LoiterAction(
-            LoiterType=cmasi.LoiterType.Hover if hover else cmasi.LoiterType.Circular,
-            Radius=0.0 if hover else r25(config.NominalSpeed),
-            Direction=cmasi.LoiterDirection.CounterClockwise,
-            Duration=-1,
-            Airspeed=float(config.NominalSpeed),
-            Location=where,
-            AssociatedTaskList=[self.task_id],
-        )
 
     # -- plans ------------------------------------------------------------------------------------
     def _on_unique_response(self, msg: uxtask.UniqueAutomationResponse) -> None:
@@ -363,7 +348,7 @@ class DynamicTaskService(TaskService):
                 Altitude=altitude,
                 AltitudeType=kind,
             )
-            waypoints[-1].VehicleActionList.append(self.loiter_action(config, hold))
+            waypoints[-1].VehicleActionList.append(endless_loiter(config, hold, self.task_id))
         return cmasi.MissionCommand(
             CommandID=next(self._command_ids),
             VehicleID=vid,

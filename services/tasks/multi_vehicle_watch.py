@@ -23,14 +23,14 @@ import itertools
 import math
 
 from services.geometry.move_out import r25
-from services.messages import cmasi, impact, uxtask, vehicles
+from services.messages import cmasi, impact, uxtask
 from services.tasks import task_geometry as geo
+from services.tasks.holding import HOVERING, endless_loiter
 from services.tasks.payloads import gimbal_ids
 from services.tasks.task_service import OptionPlan, TaskService, register_task
 
 RECOMMAND_M = 50.0  # how far the tracked entity moves before a vehicle is commanded anew
 MAX_TEAMS = 64  # alternatives offered when only some of the vehicles are needed
-GROUND_LIKE = (vehicles.GroundVehicleConfiguration, vehicles.SurfaceVehicleConfiguration)
 
 
 def teams(vehicle_ids: list[int], size: int, cap: int = MAX_TEAMS) -> list[tuple[int, ...]]:
@@ -129,23 +129,13 @@ class TrackedTeamTask(TaskService):
         if not waypoints or config is None:
             return
         last = waypoints[-1]
-        ground = isinstance(config, GROUND_LIKE)
-        last.VehicleActionList.append(
-            cmasi.LoiterAction(
-                LoiterType=cmasi.LoiterType.Hover if ground else cmasi.LoiterType.Circular,
-                Radius=0.0 if ground else r25(config.NominalSpeed),
-                Direction=cmasi.LoiterDirection.CounterClockwise,
-                Duration=-1,
-                Airspeed=float(config.NominalSpeed),
-                Location=cmasi.Location3D(
-                    Latitude=last.Latitude,
-                    Longitude=last.Longitude,
-                    Altitude=last.Altitude,
-                    AltitudeType=last.AltitudeType,
-                ),
-                AssociatedTaskList=[self.task_id],
-            )
+        where = cmasi.Location3D(
+            Latitude=last.Latitude,
+            Longitude=last.Longitude,
+            Altitude=last.Altitude,
+            AltitudeType=last.AltitudeType,
         )
+        last.VehicleActionList.append(endless_loiter(config, where, self.task_id))
 
     def needs_command(self, vid: int, location: tuple[float, float], first: bool) -> bool:
         """Whether ``vid`` needs a new command for ``location`` (north, east), remembering it."""
@@ -198,7 +188,7 @@ class MultiVehicleWatchTaskService(TrackedTeamTask):
         """Circle (hover, for ground and surface vehicles) over ``centre`` at the vehicle's
         current altitude, for ever."""
         speed = self.speed_of(state)
-        ground = isinstance(self.configs.get(state.ID), GROUND_LIKE)
+        ground = isinstance(self.configs.get(state.ID), HOVERING)
         return cmasi.LoiterAction(
             LoiterType=cmasi.LoiterType.Hover if ground else cmasi.LoiterType.Circular,
             Radius=0.0 if ground else r25(speed),

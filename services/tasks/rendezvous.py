@@ -26,9 +26,7 @@ Differences from the original, on purpose:
 from __future__ import annotations
 
 import copy
-import itertools
 import re
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from shapely.geometry import LineString
@@ -36,55 +34,16 @@ from shapely.geometry import LineString
 from services.geometry import route_extension as rx
 from services.messages import cmasi, route, uxtask
 from services.tasks import task_geometry as geo
+from services.tasks.rendezvous_composition import rendezvous_composition
 from services.tasks.rendezvous_speed import RendezvousSpeed
 from services.tasks.task_service import OptionPlan, TaskService, register_task
 from services.tasks.zone_limits import allowed_area
 
 PREFER_SPEED_ONLY = "PreferSpeedOnly"
-MAX_ALTERNATIVES = 64
 MIN_EXTENSION_MS = 1000
 DEFAULT_BANK_DEG = 20.0
 
 Key = tuple[int, int, int, int, int]  # vehicle, from task/option, to task/option
-
-
-def rendezvous_composition(
-    lists: list[tuple[int, list[int]]], participants: int, again: Callable[[int], int]
-) -> tuple[str, str | None]:
-    """(composition, None) for the vehicles' (id, option ids), or ("", why) if inconsistent:
-    all K of ``participants`` at once, each vehicle at most once, each state once.
-
-    An option used again in a later alternative is offered again as ``again(id)``: the
-    assignment needs every atom of a formula to be distinct (with one atom in two alternatives,
-    doing it would start both)."""
-    n, sizes = len(lists), {len(ids) for _, ids in lists}
-    if not lists:
-        return "", "no requested vehicle may take a rendezvous state"
-    if len(sizes) != 1:
-        return "", f"vehicles have different numbers of rendezvous options {sorted(sizes)}"
-    (size,) = sizes
-    if size == 1 and n == participants:
-        return ".( " + "".join(f"p{ids[0]} " for _, ids in lists) + ") ", None
-    if size != participants or participants < 1 or n < participants:
-        return "", (
-            f"{n} vehicles with {size} rendezvous option(s) each cannot make "
-            f"NumberOfParticipants {participants}"
-        )
-    used: set[int] = set()
-
-    def atom(oid: int) -> str:
-        oid = again(oid) if oid in used else oid
-        used.add(oid)
-        return f"p{oid} "
-
-    alternatives = []
-    for rho in itertools.permutations(range(participants)):
-        for chosen in itertools.combinations(range(n), participants):
-            picks = "".join(atom(lists[v][1][rho[j]]) for j, v in enumerate(chosen))
-            alternatives.append(f".( {picks}) ")
-            if len(alternatives) == MAX_ALTERNATIVES:
-                return "+( " + "".join(alternatives) + ") ", None
-    return "+( " + "".join(alternatives) + ") ", None
 
 
 @dataclass

@@ -27,10 +27,10 @@
         <Message MessageFileName="KeepOutZone_2.xml" SendTime_ms="250"/>
         <Message MessageFileName="OperatingRegion_100.xml" SendTime_ms="260"/>
         <Message MessageFileName="LineOfInterest_8.xml" SendTime_ms="270"/>
-        <Message MessageFileName="AreaOfInterest_9.xml" SendTime_ms="280"/>
-        <Message MessageFileName="PointOfInterest_20.xml" SendTime_ms="290"/>
-        <Message MessageFileName="ImpactLineSearchTask_21.xml" SendTime_ms="300"/>
-        <Message MessageFileName="AngledAreaSearchTask_22.xml" SendTime_ms="310"/>
+        <Message MessageFileName="ImpactLineSearchTask_21.xml" SendTime_ms="280"/>
+        <Message MessageFileName="AreaOfInterest_9.xml" SendTime_ms="290"/>
+        <Message MessageFileName="AngledAreaSearchTask_22.xml" SendTime_ms="300"/>
+        <Message MessageFileName="PointOfInterest_20.xml" SendTime_ms="310"/>
         <Message MessageFileName="PatternSearchTask_23.xml" SendTime_ms="320"/>
         <Message MessageFileName="WatchTask_31.xml" SendTime_ms="330"/>
         <Message MessageFileName="EscortTask_32.xml" SendTime_ms="340"/>
