@@ -135,6 +135,13 @@ def cmd_replay(args: argparse.Namespace) -> int:
     return 0 if same else 1
 
 
+def cmd_run(args: argparse.Namespace) -> int:
+    """``gcs run CFG``: the cfg's services and bridges as a UxAS node (gcs/run_command.py)."""
+    from gcs.run_command import run_cfg
+
+    return run_cfg(args)
+
+
 def cmd_sim(args: argparse.Namespace) -> int:
     import vehicles
     from gcs.scenario_vehicles import sim_specs
@@ -197,7 +204,16 @@ def _flight_options(p: argparse.ArgumentParser) -> None:
         "--timeout",
         type=float,
         default=900.0,
-        help="give up after this many wall seconds (default 900)",
+        help="give up after this many wall seconds (default 900; with --lmcp-server: serve "
+        "this long from the flight's start, the normal end)",
+    )
+    p.add_argument(
+        "--lmcp-server",
+        metavar="[HOST:]PORT",
+        help="be AMASE's TCP server for LMCP peers (OpenUxAS's TcpBridge…): serve the vehicles' "
+        "configurations, the zones and tasks, SessionStatus and AirVehicleStates at 2 Hz; fly "
+        "the MissionCommands, VehicleActionCommands and AutomationResponses they send "
+        "(HOST default 127.0.0.1); the flight then runs until --timeout or Ctrl-C",
     )
     p.add_argument(
         "--standing",
@@ -291,6 +307,28 @@ def make_parser() -> argparse.ArgumentParser:
     )
     _flight_options(c)
     c.set_defaults(func=_fly_cmd("run_connect"))
+
+    r = sub.add_parser("run", help="run a cfg as a UxAS node: its services and its <Bridge>s")
+    r.add_argument("cfg", metavar="CFG", help="OpenUxAS cfg XML (services and bridges)")
+    r.add_argument(
+        "--duration",
+        type=float,
+        default=None,
+        metavar="S",
+        help="stop after S wall seconds (default: until Ctrl-C)",
+    )
+    r.add_argument("--log", metavar="FILE", help="write the bus log (one JSON line per message)")
+    r.add_argument(
+        "--bind-address",
+        metavar="ADDR",
+        help="bind the bridges' '*' endpoints to ADDR instead of every interface (e.g. 127.0.0.1)",
+    )
+    r.add_argument(
+        "--network-device",
+        metavar="IFACE",
+        help="use IFACE for ZeroMQ/Zyre discovery instead of the cfg's NetworkDevice (e.g. lo)",
+    )
+    r.set_defaults(func=cmd_run)
     return ap
 
 

@@ -110,18 +110,26 @@ def fly_scenario(
     quiet: bool = False,
     signing_key: bytes | None = None,
     standing_s: float = 120.0,
+    lmcp_server: str | None = None,
 ) -> tuple[Station, bool]:
     """Fly a scenario: with simulated aircraft (``urls`` None) or against external vehicles;
     with ``signing_key`` every MAVLink message both ways is signed (the sims' too);
-    ``standing_s``: how long a task that never completes must stay Active (gcs.task_progress)."""
+    ``standing_s``: how long a task that never completes must stay Active (gcs.task_progress);
+    ``lmcp_server`` "[HOST:]PORT": serve as AMASE does until the timeout (gcs.external_planner)."""
     from sim.runner import SimProcess
 
+    station_class, extra = Station, {}
+    if lmcp_server is not None:
+        from gcs.external_planner import ServedStation
+        from gcs.network.lmcp_server import listen
+
+        station_class, extra = ServedStation, {"server_socket": listen(lmcp_server)}
     log = open(log_path, "w", encoding="utf-8") if log_path else None  # noqa: SIM115
     viz = _open_viz(rrd, spawn, serve)
     say = (lambda _text: None) if quiet else None
     try:
         specs = sim_specs(scenario) if urls is None else []
-        station = Station(
+        station = station_class(
             scenario,
             speedup=speedup,
             log=log,
@@ -129,6 +137,7 @@ def fly_scenario(
             say=say,
             standing_s=standing_s,
             vehicle_ids=[s.id for s in specs] if urls is None else None,
+            **extra,
         )
         if urls is not None:
             ok = asyncio.run(station.fly(urls, timeout_s, signing_key=signing_key))
@@ -142,6 +151,8 @@ def fly_scenario(
             log.close()
         if viz is not None:
             viz.close()
+        if extra:
+            extra["server_socket"].close()
     return station, ok
 
 
@@ -174,6 +185,7 @@ def run_fly(args) -> int:
         serve=args.serve,
         signing_key=read_key_option(args.signing_key),  # before anything starts
         standing_s=args.standing,
+        lmcp_server=args.lmcp_server,
     )
     report_diagrams(diagrams)
     return report(station, ok, args.json)
@@ -197,6 +209,7 @@ def run_connect(args) -> int:
         urls=urls,
         signing_key=read_key_option(args.signing_key),  # before anything starts
         standing_s=args.standing,
+        lmcp_server=args.lmcp_server,
     )
     report_diagrams(diagrams)
     return report(station, ok, args.json)

@@ -375,20 +375,7 @@ class Station:
             await self._pace_telemetry()
             self.clock.resync()  # scenario time starts now, as the sims' clocks just did
             self._fly_targets()
-            while not self.finished():
-                if time.monotonic() > deadline:
-                    self._event(
-                        f"timeout after {timeout_s:g} s wall ({self.progress.done_text()})",
-                        "WARNING",
-                    )
-                    for bridge in self.fleet.bridges:
-                        self._event(f"signing bridge {bridge.url}: {bridge.stats}", "WARNING")
-                    return False
-                self.bus.run_until(self.clock.wall_ms())
-                await asyncio.sleep(0.005)
-            self.bus.run_until(self.clock.wall_ms())
-            self._event(f"all assigned tasks complete ({self.progress.done_text()})")
-            return True
+            return await self._until_done(deadline, timeout_s)
         finally:
             self.commands.report()
             await self.commands.close()
@@ -396,3 +383,18 @@ class Station:
                 task.cancel()
             await asyncio.gather(*self._uploading.values(), return_exceptions=True)
             await self.fleet.close()
+
+    async def _until_done(self, deadline: float, timeout_s: float) -> bool:
+        """Advance the bus until every assigned task is done (True) or the deadline (False)."""
+        while not self.finished():
+            if time.monotonic() > deadline:
+                done = self.progress.done_text()
+                self._event(f"timeout after {timeout_s:g} s wall ({done})", "WARNING")
+                for bridge in self.fleet.bridges:
+                    self._event(f"signing bridge {bridge.url}: {bridge.stats}", "WARNING")
+                return False
+            self.bus.run_until(self.clock.wall_ms())
+            await asyncio.sleep(0.005)
+        self.bus.run_until(self.clock.wall_ms())
+        self._event(f"all assigned tasks complete ({self.progress.done_text()})")
+        return True

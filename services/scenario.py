@@ -41,6 +41,7 @@ class Scenario:
     services: list[ET.Element] = field(default_factory=list)
     messages: list[ScheduledMessage] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)  # read leniently: file, line and what
+    bridges: list[ET.Element] = field(default_factory=list)  # the cfg's <Bridge>s, in order
 
     @property
     def last_send_ms(self) -> int:
@@ -186,6 +187,10 @@ def _load_cfg(path: Path, warnings: list[str]) -> Scenario:
         if el.get("Type") == "SendMessagesService":
             scenario.messages.extend(_send_messages(el, path, warnings))
         scenario.services.append(el)
+    for el in root.iter("Bridge"):
+        if not el.get("Type"):
+            raise ScenarioError(f"{path}: a <Bridge> element has no Type attribute")
+        scenario.bridges.append(el)
     scenario.messages.sort(key=lambda m: m.t_ms)  # stable: file order breaks ties
     return scenario
 

@@ -1,4 +1,10 @@
-"""Hypothesis strategies for random instances of every generated LMCP class."""
+"""Hypothesis strategies for random instances of every generated LMCP class.
+
+``instances(cls)`` draws what the XML and JSON codecs carry; ``instances(cls, wire=True)`` draws
+what the LMCP binary format round-trips exactly: ASCII strings without NUL (C++ cuts a received
+string at a NUL), one-byte chars, and null objects wherever the wire allows them (array items and
+required object fields too). real32 values are always float32-representable.
+"""
 
 from __future__ import annotations
 
@@ -16,9 +22,11 @@ _TEXT = st.text(
     ),
     max_size=8,
 )
+_WIRE_CHAR = st.characters(min_codepoint=1, max_codepoint=127)
+_WIRE_TEXT = st.text(alphabet=_WIRE_CHAR, max_size=8)
 
 
-def _scalar(spec: FieldSpec) -> st.SearchStrategy:
+def _scalar(spec: FieldSpec, wire: bool) -> st.SearchStrategy:
     if spec.kind == "enum":
         return st.sampled_from(list(ENUMS[spec.type]))
     t = spec.type
@@ -26,18 +34,22 @@ def _scalar(spec: FieldSpec) -> st.SearchStrategy:
         return st.booleans()
     if t in ("real32", "real64"):
         return st.floats(allow_nan=False, allow_infinity=False, width=32 if t == "real32" else 64)
+    if t == "char" and wire:
+        return st.just("") | _WIRE_CHAR
     if t in ("string", "char"):
-        return _TEXT
+        return _WIRE_TEXT if wire else _TEXT
     lo, hi = INT_RANGES[t]
     return st.integers(lo, hi)
 
 
-def _value(spec: FieldSpec, depth: int) -> st.SearchStrategy:
+def _value(spec: FieldSpec, depth: int, wire: bool) -> st.SearchStrategy:
     if spec.kind == "struct":
         base = STRUCTS[spec.type]
-        item = st.sampled_from(subtypes(base)).flatmap(lambda c: instances(c, depth - 1))
+        item = st.sampled_from(subtypes(base)).flatmap(lambda c: instances(c, depth - 1, wire=wire))
+        if wire:
+            item = st.none() | item
     else:
-        item = _scalar(spec)
+        item = _scalar(spec, wire)
     if spec.array:
         if spec.length is not None:
             return st.lists(item, min_size=spec.length, max_size=spec.length)
@@ -47,12 +59,12 @@ def _value(spec: FieldSpec, depth: int) -> st.SearchStrategy:
     return item
 
 
-def instances(cls: type, depth: int = 2) -> st.SearchStrategy:
+def instances(cls: type, depth: int = 2, *, wire: bool = False) -> st.SearchStrategy:
     """Random instances of ``cls``: every field drawn, nesting cut off after ``depth`` levels."""
     fields = {}
     for spec in cls.LMCP_FIELDS:
         if spec.kind == "struct" and depth <= 0 and not spec.optional and not spec.array:
             fields[spec.name] = st.builds(STRUCTS[spec.type])
         else:
-            fields[spec.name] = _value(spec, depth)
+            fields[spec.name] = _value(spec, depth, wire)
     return st.fixed_dictionaries(fields).map(lambda kw: cls(**kw))

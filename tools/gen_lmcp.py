@@ -5,7 +5,8 @@
 Reads every ``*.xml`` MDM in ``--mdm-dir`` (default ``../shared/reference/lmcp``) and writes one
 module per series into ``services/messages/`` plus ``series.py`` listing them. ``--check`` writes
 nothing and exits 1 if the committed files differ from what would be generated. Only names, types,
-defaults and inheritance are taken from the MDMs; their comment text is not copied.
+defaults and inheritance are taken from the MDMs, plus what the LMCP wire format needs
+(series version, type ids, enum values, LargeArray); their comment text is not copied.
 """
 
 from __future__ import annotations
@@ -46,6 +47,7 @@ class MdmField:
     length: int | None
     default: str | None
     optional: bool
+    large: bool = False  # LargeArray="true": a uint32 element count on the wire, not uint16
 
 
 @dataclass
@@ -103,13 +105,14 @@ def parse_mdm(path: Path) -> Mdm:
     if not series or not namespace:
         raise GenError(f"{path}: missing SeriesName or Namespace")
     structs = []
-    for index, el in enumerate(root.iterfind("StructList/Struct"), start=1):
+    elements = list(root.iterfind("StructList/Struct"))
+    for el, type_id in zip(elements, _type_ids(path, elements), strict=True):
         extends = el.get("Extends")
         st = MdmStruct(
             name=el.get("Name"),
             series=series,
             extends=extends.split("/")[-1] if extends else None,
-            type_id=index,
+            type_id=type_id,
         )
         for f in el.iterfind("Field"):
             fseries, ftype, array, length = _split_type(f.get("Type"))
@@ -122,19 +125,39 @@ def parse_mdm(path: Path) -> Mdm:
                     length=length,
                     default=f.get("Default"),
                     optional=(f.get("Optional") or "false").lower() == "true",
+                    large=(f.get("LargeArray") or "false").lower() == "true",
                 )
             )
         structs.append(st)
     enums = []
     for el in root.iterfind("EnumList/Enum"):
         entries = []
-        next_value = 0
-        for e in el.iterfind("Entry"):
-            value = int(e.get("Value")) if e.get("Value") is not None else next_value
+        for position, e in enumerate(el.iterfind("Entry")):
+            # LmcpGen: the Value attribute, else the entry's 0-based position in the Enum
+            value = int(e.get("Value")) if e.get("Value") is not None else position
             entries.append((e.get("Name"), value))
-            next_value = value + 1
         enums.append(MdmEnum(name=el.get("Name"), series=series, entries=entries))
     return Mdm(series, namespace, version, series.lower(), structs, enums)
+
+
+def _type_ids(path: Path, elements: list[ET.Element]) -> list[int]:
+    """LmcpGen's numbering: an explicit ``ID="n"`` wins; the others count on, in file order,
+    from max(explicit ids) + 1 (from 1 when none is explicit)."""
+    try:
+        explicit = [int(el.get("ID")) for el in elements if el.get("ID") is not None]
+    except ValueError as exc:
+        raise GenError(f"{path}: a Struct ID is not an integer: {exc}") from exc
+    next_id = max(explicit, default=0) + 1
+    ids = []
+    for el in elements:
+        if el.get("ID") is not None:
+            ids.append(int(el.get("ID")))
+        else:
+            ids.append(next_id)
+            next_id += 1
+    if len(set(ids)) != len(ids):
+        raise GenError(f"{path}: two Structs have the same type id")
+    return ids
 
 
 class Model:
@@ -273,6 +296,8 @@ def _field_spec(model: Model, f: MdmField) -> str:
         args.append("array=True")
     if f.length:
         args.append(f"length={f.length}")
+    if f.large:
+        args.append("large=True")
     if kind == "struct" and (f.optional or (f.default or "").strip() == "null"):
         args.append("optional=True")
     return f"FieldSpec({', '.join(args)})"
@@ -311,6 +336,7 @@ def render_module(model: Model, m: Mdm) -> str:
             f'    LMCP_NAME = "{s.name}"',
             f'    LMCP_FULL_NAME = "{ns}.{s.name}"',
             f"    LMCP_TYPE_ID = {s.type_id}",
+            f"    LMCP_VERSION = {m.version}",
         ]
         for f in s.fields:
             ann, default = _annotation_and_default(model, f, m.series)

@@ -169,6 +169,7 @@ class AbstractGeometry(LmcpObject):
     LMCP_NAME = "AbstractGeometry"
     LMCP_FULL_NAME = "afrl.cmasi.AbstractGeometry"
     LMCP_TYPE_ID = 1
+    LMCP_VERSION = 3
 
 
 AbstractGeometry.LMCP_FIELDS = ()
@@ -180,6 +181,7 @@ class KeyValuePair(LmcpObject):
     LMCP_NAME = "KeyValuePair"
     LMCP_FULL_NAME = "afrl.cmasi.KeyValuePair"
     LMCP_TYPE_ID = 2
+    LMCP_VERSION = 3
     Key: str = ""
     Value: str = ""
 
@@ -196,6 +198,7 @@ class Location3D(LmcpObject):
     LMCP_NAME = "Location3D"
     LMCP_FULL_NAME = "afrl.cmasi.Location3D"
     LMCP_TYPE_ID = 3
+    LMCP_VERSION = 3
     Latitude: float = 0.0
     Longitude: float = 0.0
     Altitude: float = 0.0
@@ -216,6 +219,7 @@ class PayloadConfiguration(LmcpObject):
     LMCP_NAME = "PayloadConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.PayloadConfiguration"
     LMCP_TYPE_ID = 5
+    LMCP_VERSION = 3
     PayloadID: int = 0
     PayloadKind: str = ""
     Parameters: list[KeyValuePair] = field(default_factory=list)
@@ -234,6 +238,7 @@ class PayloadState(LmcpObject):
     LMCP_NAME = "PayloadState"
     LMCP_FULL_NAME = "afrl.cmasi.PayloadState"
     LMCP_TYPE_ID = 6
+    LMCP_VERSION = 3
     PayloadID: int = 0
     Parameters: list[KeyValuePair] = field(default_factory=list)
 
@@ -250,6 +255,7 @@ class VehicleAction(LmcpObject):
     LMCP_NAME = "VehicleAction"
     LMCP_FULL_NAME = "afrl.cmasi.VehicleAction"
     LMCP_TYPE_ID = 7
+    LMCP_VERSION = 3
     AssociatedTaskList: list[int] = field(default_factory=list)
 
 
@@ -262,6 +268,7 @@ class PayloadAction(VehicleAction):
     LMCP_NAME = "PayloadAction"
     LMCP_FULL_NAME = "afrl.cmasi.PayloadAction"
     LMCP_TYPE_ID = 4
+    LMCP_VERSION = 3
     PayloadID: int = 0
 
 
@@ -274,6 +281,7 @@ class Task(LmcpObject):
     LMCP_NAME = "Task"
     LMCP_FULL_NAME = "afrl.cmasi.Task"
     LMCP_TYPE_ID = 8
+    LMCP_VERSION = 3
     TaskID: int = 0
     Label: str = ""
     EligibleEntities: list[int] = field(default_factory=list)
@@ -300,6 +308,7 @@ class SearchTask(Task):
     LMCP_NAME = "SearchTask"
     LMCP_FULL_NAME = "afrl.cmasi.SearchTask"
     LMCP_TYPE_ID = 9
+    LMCP_VERSION = 3
     DesiredWavelengthBands: list[WavelengthBand] = field(default_factory=list)
     DwellTime: int = 0
     GroundSampleDistance: float = 0.0
@@ -318,6 +327,7 @@ class AbstractZone(LmcpObject):
     LMCP_NAME = "AbstractZone"
     LMCP_FULL_NAME = "afrl.cmasi.AbstractZone"
     LMCP_TYPE_ID = 10
+    LMCP_VERSION = 3
     ZoneID: int = 0
     MinAltitude: float = 0.0
     MinAltitudeType: AltitudeType = AltitudeType.AGL
@@ -352,6 +362,7 @@ class EntityConfiguration(LmcpObject):
     LMCP_NAME = "EntityConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.EntityConfiguration"
     LMCP_TYPE_ID = 11
+    LMCP_VERSION = 3
     ID: int = 0
     Affiliation: str = "Unknown"
     EntityType: str = ""
@@ -382,6 +393,7 @@ class FlightProfile(LmcpObject):
     LMCP_NAME = "FlightProfile"
     LMCP_FULL_NAME = "afrl.cmasi.FlightProfile"
     LMCP_TYPE_ID = 12
+    LMCP_VERSION = 3
     Name: str = ""
     Airspeed: float = 0.0
     PitchAngle: float = 0.0
@@ -406,6 +418,7 @@ class AirVehicleConfiguration(EntityConfiguration):
     LMCP_NAME = "AirVehicleConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.AirVehicleConfiguration"
     LMCP_TYPE_ID = 13
+    LMCP_VERSION = 3
     MinimumSpeed: float = 0.0
     MaximumSpeed: float = 0.0
     NominalFlightProfile: FlightProfile = field(default_factory=FlightProfile)
@@ -438,6 +451,7 @@ class EntityState(LmcpObject):
     LMCP_NAME = "EntityState"
     LMCP_FULL_NAME = "afrl.cmasi.EntityState"
     LMCP_TYPE_ID = 14
+    LMCP_VERSION = 3
     ID: int = 0
     u: float = 0.0
     v: float = 0.0
@@ -500,6 +514,7 @@ class AirVehicleState(EntityState):
     LMCP_NAME = "AirVehicleState"
     LMCP_FULL_NAME = "afrl.cmasi.AirVehicleState"
     LMCP_TYPE_ID = 15
+    LMCP_VERSION = 3
     Airspeed: float = 0.0
     VerticalSpeed: float = 0.0
     WindSpeed: float = 0.0
@@ -520,6 +535,7 @@ class Wedge(LmcpObject):
     LMCP_NAME = "Wedge"
     LMCP_FULL_NAME = "afrl.cmasi.Wedge"
     LMCP_TYPE_ID = 16
+    LMCP_VERSION = 3
     AzimuthCenterline: float = 0.0
     VerticalCenterline: float = 0.0
     AzimuthExtent: float = 0.0
@@ -540,6 +556,7 @@ class AreaSearchTask(SearchTask):
     LMCP_NAME = "AreaSearchTask"
     LMCP_FULL_NAME = "afrl.cmasi.AreaSearchTask"
     LMCP_TYPE_ID = 17
+    LMCP_VERSION = 3
     SearchArea: AbstractGeometry = field(default_factory=AbstractGeometry)
     ViewAngleList: list[Wedge] = field(default_factory=list)
 
@@ -556,6 +573,7 @@ class CameraAction(PayloadAction):
     LMCP_NAME = "CameraAction"
     LMCP_FULL_NAME = "afrl.cmasi.CameraAction"
     LMCP_TYPE_ID = 18
+    LMCP_VERSION = 3
     HorizontalFieldOfView: float = 0.0
 
 
@@ -570,6 +588,7 @@ class CameraConfiguration(PayloadConfiguration):
     LMCP_NAME = "CameraConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.CameraConfiguration"
     LMCP_TYPE_ID = 19
+    LMCP_VERSION = 3
     SupportedWavelengthBand: WavelengthBand = WavelengthBand.EO
     FieldOfViewMode: FOVOperationMode = FOVOperationMode.Continuous
     MinHorizontalFieldOfView: float = 0.0
@@ -596,6 +615,7 @@ class GimballedPayloadState(PayloadState):
     LMCP_NAME = "GimballedPayloadState"
     LMCP_FULL_NAME = "afrl.cmasi.GimballedPayloadState"
     LMCP_TYPE_ID = 20
+    LMCP_VERSION = 3
     PointingMode: GimbalPointingMode = GimbalPointingMode.Unknown
     Azimuth: float = 0.0
     Elevation: float = 0.0
@@ -616,6 +636,7 @@ class CameraState(GimballedPayloadState):
     LMCP_NAME = "CameraState"
     LMCP_FULL_NAME = "afrl.cmasi.CameraState"
     LMCP_TYPE_ID = 21
+    LMCP_VERSION = 3
     HorizontalFieldOfView: float = 0.0
     VerticalFieldOfView: float = 0.0
     Footprint: list[Location3D] = field(default_factory=list)
@@ -636,6 +657,7 @@ class Circle(AbstractGeometry):
     LMCP_NAME = "Circle"
     LMCP_FULL_NAME = "afrl.cmasi.Circle"
     LMCP_TYPE_ID = 22
+    LMCP_VERSION = 3
     CenterPoint: Location3D = field(default_factory=Location3D)
     Radius: float = 0.0
 
@@ -652,6 +674,7 @@ class GimbalAngleAction(PayloadAction):
     LMCP_NAME = "GimbalAngleAction"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalAngleAction"
     LMCP_TYPE_ID = 23
+    LMCP_VERSION = 3
     Azimuth: float = 0.0
     Elevation: float = 0.0
     Rotation: float = 0.0
@@ -670,6 +693,7 @@ class GimbalConfiguration(PayloadConfiguration):
     LMCP_NAME = "GimbalConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalConfiguration"
     LMCP_TYPE_ID = 24
+    LMCP_VERSION = 3
     SupportedPointingModes: list[GimbalPointingMode] = field(default_factory=list)
     MinAzimuth: float = -180.0
     MaxAzimuth: float = 180.0
@@ -710,6 +734,7 @@ class GimbalScanAction(PayloadAction):
     LMCP_NAME = "GimbalScanAction"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalScanAction"
     LMCP_TYPE_ID = 25
+    LMCP_VERSION = 3
     AzimuthSlewRate: float = 0.0
     ElevationSlewRate: float = 0.0
     StartAzimuth: float = 0.0
@@ -736,6 +761,7 @@ class GimbalStareAction(PayloadAction):
     LMCP_NAME = "GimbalStareAction"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalStareAction"
     LMCP_TYPE_ID = 26
+    LMCP_VERSION = 3
     Starepoint: Location3D = field(default_factory=Location3D)
     Duration: int = 0
 
@@ -752,6 +778,7 @@ class GimbalState(PayloadState):
     LMCP_NAME = "GimbalState"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalState"
     LMCP_TYPE_ID = 27
+    LMCP_VERSION = 3
     PointingMode: GimbalPointingMode = GimbalPointingMode.Unknown
     Azimuth: float = 0.0
     Elevation: float = 0.0
@@ -772,6 +799,7 @@ class KeepInZone(AbstractZone):
     LMCP_NAME = "KeepInZone"
     LMCP_FULL_NAME = "afrl.cmasi.KeepInZone"
     LMCP_TYPE_ID = 29
+    LMCP_VERSION = 3
 
 
 KeepInZone.LMCP_FIELDS = AbstractZone.LMCP_FIELDS + ()
@@ -783,6 +811,7 @@ class KeepOutZone(AbstractZone):
     LMCP_NAME = "KeepOutZone"
     LMCP_FULL_NAME = "afrl.cmasi.KeepOutZone"
     LMCP_TYPE_ID = 30
+    LMCP_VERSION = 3
     ZoneType: ZoneAvoidanceType = ZoneAvoidanceType.Physical
 
 
@@ -797,6 +826,7 @@ class LineSearchTask(SearchTask):
     LMCP_NAME = "LineSearchTask"
     LMCP_FULL_NAME = "afrl.cmasi.LineSearchTask"
     LMCP_TYPE_ID = 31
+    LMCP_VERSION = 3
     PointList: list[Location3D] = field(default_factory=list)
     ViewAngleList: list[Wedge] = field(default_factory=list)
     UseInertialViewAngles: bool = False
@@ -815,6 +845,7 @@ class NavigationAction(VehicleAction):
     LMCP_NAME = "NavigationAction"
     LMCP_FULL_NAME = "afrl.cmasi.NavigationAction"
     LMCP_TYPE_ID = 32
+    LMCP_VERSION = 3
 
 
 NavigationAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + ()
@@ -826,6 +857,7 @@ class GoToWaypointAction(NavigationAction):
     LMCP_NAME = "GoToWaypointAction"
     LMCP_FULL_NAME = "afrl.cmasi.GoToWaypointAction"
     LMCP_TYPE_ID = 28
+    LMCP_VERSION = 3
     WaypointNumber: int = 0
 
 
@@ -840,6 +872,7 @@ class LoiterAction(NavigationAction):
     LMCP_NAME = "LoiterAction"
     LMCP_FULL_NAME = "afrl.cmasi.LoiterAction"
     LMCP_TYPE_ID = 33
+    LMCP_VERSION = 3
     LoiterType: LoiterType = LoiterType.VehicleDefault
     Radius: float = 0.0
     Axis: float = 0.0
@@ -868,6 +901,7 @@ class LoiterTask(Task):
     LMCP_NAME = "LoiterTask"
     LMCP_FULL_NAME = "afrl.cmasi.LoiterTask"
     LMCP_TYPE_ID = 34
+    LMCP_VERSION = 3
     DesiredAction: LoiterAction = field(default_factory=LoiterAction)
 
 
@@ -882,6 +916,7 @@ class Waypoint(Location3D):
     LMCP_NAME = "Waypoint"
     LMCP_FULL_NAME = "afrl.cmasi.Waypoint"
     LMCP_TYPE_ID = 35
+    LMCP_VERSION = 3
     Number: int = 0
     NextWaypoint: int = 0
     Speed: float = 0.0
@@ -914,6 +949,7 @@ class MustFlyTask(Task):
     LMCP_NAME = "MustFlyTask"
     LMCP_FULL_NAME = "afrl.cmasi.MustFlyTask"
     LMCP_TYPE_ID = 37
+    LMCP_VERSION = 3
     Position: Location3D = field(default_factory=Location3D)
     UseAltitude: bool = True
 
@@ -930,6 +966,7 @@ class OperatorSignal(LmcpObject):
     LMCP_NAME = "OperatorSignal"
     LMCP_FULL_NAME = "afrl.cmasi.OperatorSignal"
     LMCP_TYPE_ID = 38
+    LMCP_VERSION = 3
     Signals: list[KeyValuePair] = field(default_factory=list)
 
 
@@ -944,6 +981,7 @@ class OperatingRegion(LmcpObject):
     LMCP_NAME = "OperatingRegion"
     LMCP_FULL_NAME = "afrl.cmasi.OperatingRegion"
     LMCP_TYPE_ID = 39
+    LMCP_VERSION = 3
     ID: int = 0
     KeepInAreas: list[int] = field(default_factory=list)
     KeepOutAreas: list[int] = field(default_factory=list)
@@ -962,6 +1000,7 @@ class AutomationRequest(LmcpObject):
     LMCP_NAME = "AutomationRequest"
     LMCP_FULL_NAME = "afrl.cmasi.AutomationRequest"
     LMCP_TYPE_ID = 40
+    LMCP_VERSION = 3
     EntityList: list[int] = field(default_factory=list)
     TaskList: list[int] = field(default_factory=list)
     TaskRelationships: str = ""
@@ -984,6 +1023,7 @@ class PointSearchTask(SearchTask):
     LMCP_NAME = "PointSearchTask"
     LMCP_FULL_NAME = "afrl.cmasi.PointSearchTask"
     LMCP_TYPE_ID = 41
+    LMCP_VERSION = 3
     SearchLocation: Location3D = field(default_factory=Location3D)
     StandoffDistance: float = 0.0
     ViewAngleList: list[Wedge] = field(default_factory=list)
@@ -1002,6 +1042,7 @@ class Polygon(AbstractGeometry):
     LMCP_NAME = "Polygon"
     LMCP_FULL_NAME = "afrl.cmasi.Polygon"
     LMCP_TYPE_ID = 42
+    LMCP_VERSION = 3
     BoundaryPoints: list[Location3D] = field(default_factory=list)
 
 
@@ -1016,6 +1057,7 @@ class Rectangle(AbstractGeometry):
     LMCP_NAME = "Rectangle"
     LMCP_FULL_NAME = "afrl.cmasi.Rectangle"
     LMCP_TYPE_ID = 43
+    LMCP_VERSION = 3
     CenterPoint: Location3D = field(default_factory=Location3D)
     Width: float = 0.0
     Height: float = 0.0
@@ -1036,6 +1078,7 @@ class RemoveTasks(LmcpObject):
     LMCP_NAME = "RemoveTasks"
     LMCP_FULL_NAME = "afrl.cmasi.RemoveTasks"
     LMCP_TYPE_ID = 44
+    LMCP_VERSION = 3
     TaskList: list[int] = field(default_factory=list)
 
 
@@ -1048,6 +1091,7 @@ class ServiceStatus(LmcpObject):
     LMCP_NAME = "ServiceStatus"
     LMCP_FULL_NAME = "afrl.cmasi.ServiceStatus"
     LMCP_TYPE_ID = 45
+    LMCP_VERSION = 3
     PercentComplete: float = 0.0
     Info: list[KeyValuePair] = field(default_factory=list)
     StatusType: ServiceStatusType = ServiceStatusType.Information
@@ -1066,6 +1110,7 @@ class SessionStatus(LmcpObject):
     LMCP_NAME = "SessionStatus"
     LMCP_FULL_NAME = "afrl.cmasi.SessionStatus"
     LMCP_TYPE_ID = 46
+    LMCP_VERSION = 3
     State: SimulationStatusType = SimulationStatusType.Stopped
     StartTime: int = 0
     ScenarioTime: int = 0
@@ -1088,6 +1133,7 @@ class VehicleActionCommand(LmcpObject):
     LMCP_NAME = "VehicleActionCommand"
     LMCP_FULL_NAME = "afrl.cmasi.VehicleActionCommand"
     LMCP_TYPE_ID = 47
+    LMCP_VERSION = 3
     CommandID: int = 0
     VehicleID: int = 0
     VehicleActionList: list[VehicleAction] = field(default_factory=list)
@@ -1108,6 +1154,7 @@ class MissionCommand(VehicleActionCommand):
     LMCP_NAME = "MissionCommand"
     LMCP_FULL_NAME = "afrl.cmasi.MissionCommand"
     LMCP_TYPE_ID = 36
+    LMCP_VERSION = 3
     WaypointList: list[Waypoint] = field(default_factory=list)
     FirstWaypoint: int = 0
 
@@ -1124,6 +1171,7 @@ class VideoStreamAction(VehicleAction):
     LMCP_NAME = "VideoStreamAction"
     LMCP_FULL_NAME = "afrl.cmasi.VideoStreamAction"
     LMCP_TYPE_ID = 48
+    LMCP_VERSION = 3
     VideoStreamID: int = 0
     ActiveSensor: int = 0
 
@@ -1140,6 +1188,7 @@ class VideoStreamConfiguration(PayloadConfiguration):
     LMCP_NAME = "VideoStreamConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.VideoStreamConfiguration"
     LMCP_TYPE_ID = 49
+    LMCP_VERSION = 3
     AvailableSensorList: list[int] = field(default_factory=list)
 
 
@@ -1154,6 +1203,7 @@ class VideoStreamState(PayloadState):
     LMCP_NAME = "VideoStreamState"
     LMCP_FULL_NAME = "afrl.cmasi.VideoStreamState"
     LMCP_TYPE_ID = 50
+    LMCP_VERSION = 3
     ActiveSensor: int = 0
 
 
@@ -1168,6 +1218,7 @@ class AutomationResponse(LmcpObject):
     LMCP_NAME = "AutomationResponse"
     LMCP_FULL_NAME = "afrl.cmasi.AutomationResponse"
     LMCP_TYPE_ID = 51
+    LMCP_VERSION = 3
     MissionCommandList: list[MissionCommand] = field(default_factory=list)
     VehicleCommandList: list[VehicleActionCommand] = field(default_factory=list)
     Info: list[KeyValuePair] = field(default_factory=list)
@@ -1186,6 +1237,7 @@ class RemoveZones(LmcpObject):
     LMCP_NAME = "RemoveZones"
     LMCP_FULL_NAME = "afrl.cmasi.RemoveZones"
     LMCP_TYPE_ID = 52
+    LMCP_VERSION = 3
     ZoneList: list[int] = field(default_factory=list)
 
 
@@ -1198,6 +1250,7 @@ class RemoveEntities(LmcpObject):
     LMCP_NAME = "RemoveEntities"
     LMCP_FULL_NAME = "afrl.cmasi.RemoveEntities"
     LMCP_TYPE_ID = 53
+    LMCP_VERSION = 3
     EntityList: list[int] = field(default_factory=list)
 
 
@@ -1210,6 +1263,7 @@ class FlightDirectorAction(NavigationAction):
     LMCP_NAME = "FlightDirectorAction"
     LMCP_FULL_NAME = "afrl.cmasi.FlightDirectorAction"
     LMCP_TYPE_ID = 54
+    LMCP_VERSION = 3
     Speed: float = 0.0
     SpeedType: SpeedType = SpeedType.Airspeed
     Heading: float = 0.0
@@ -1234,6 +1288,7 @@ class WeatherReport(LmcpObject):
     LMCP_NAME = "WeatherReport"
     LMCP_FULL_NAME = "afrl.cmasi.WeatherReport"
     LMCP_TYPE_ID = 55
+    LMCP_VERSION = 3
     Area: AbstractZone | None = None
     WindSpeed: float = 0.0
     WindDirection: float = 0.0
@@ -1258,6 +1313,7 @@ class FollowPathCommand(VehicleActionCommand):
     LMCP_NAME = "FollowPathCommand"
     LMCP_FULL_NAME = "afrl.cmasi.FollowPathCommand"
     LMCP_TYPE_ID = 56
+    LMCP_VERSION = 3
     FirstWaypoint: int = 0
     WaypointList: list[PathWaypoint] = field(default_factory=list)
     StartTime: int = 0
@@ -1280,6 +1336,7 @@ class PathWaypoint(Waypoint):
     LMCP_NAME = "PathWaypoint"
     LMCP_FULL_NAME = "afrl.cmasi.PathWaypoint"
     LMCP_TYPE_ID = 57
+    LMCP_VERSION = 3
     PauseTime: int = 0
 
 
@@ -1292,6 +1349,7 @@ class StopMovementAction(VehicleAction):
     LMCP_NAME = "StopMovementAction"
     LMCP_FULL_NAME = "afrl.cmasi.StopMovementAction"
     LMCP_TYPE_ID = 58
+    LMCP_VERSION = 3
     Location: Location3D | None = None
 
 
@@ -1306,6 +1364,7 @@ class WaypointTransfer(LmcpObject):
     LMCP_NAME = "WaypointTransfer"
     LMCP_FULL_NAME = "afrl.cmasi.WaypointTransfer"
     LMCP_TYPE_ID = 59
+    LMCP_VERSION = 3
     EntityID: int = 0
     Waypoints: list[Waypoint] = field(default_factory=list)
     TransferMode: WaypointTransferMode = WaypointTransferMode.AddWaypoints
@@ -1324,6 +1383,7 @@ class PayloadStowAction(LmcpObject):
     LMCP_NAME = "PayloadStowAction"
     LMCP_FULL_NAME = "afrl.cmasi.PayloadStowAction"
     LMCP_TYPE_ID = 60
+    LMCP_VERSION = 3
     PayloadID: int = 0
 
 

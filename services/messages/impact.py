@@ -78,6 +78,7 @@ class PowerConfiguration(cmasi.PayloadConfiguration):
     LMCP_NAME = "PowerConfiguration"
     LMCP_FULL_NAME = "afrl.impact.PowerConfiguration"
     LMCP_TYPE_ID = 1
+    LMCP_VERSION = 14
     NominalPowerConfiguration: PowerPlant = PowerPlant.Gasoline
 
 
@@ -92,6 +93,7 @@ class RadioConfiguration(cmasi.PayloadConfiguration):
     LMCP_NAME = "RadioConfiguration"
     LMCP_FULL_NAME = "afrl.impact.RadioConfiguration"
     LMCP_TYPE_ID = 2
+    LMCP_VERSION = 14
     Range: float = 1500.0
     RallyPoint: cmasi.Location3D | None = None
     Timeout: int = 120000
@@ -110,6 +112,7 @@ class RadioTowerConfiguration(cmasi.EntityConfiguration):
     LMCP_NAME = "RadioTowerConfiguration"
     LMCP_FULL_NAME = "afrl.impact.RadioTowerConfiguration"
     LMCP_TYPE_ID = 3
+    LMCP_VERSION = 14
     Position: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     Range: float = 1500.0
     Enabled: bool = True
@@ -128,6 +131,7 @@ class RadioState(cmasi.PayloadState):
     LMCP_NAME = "RadioState"
     LMCP_FULL_NAME = "afrl.impact.RadioState"
     LMCP_TYPE_ID = 4
+    LMCP_VERSION = 14
     Enabled: bool = True
     InRange: bool = False
 
@@ -144,6 +148,7 @@ class RadioTowerState(cmasi.EntityState):
     LMCP_NAME = "RadioTowerState"
     LMCP_FULL_NAME = "afrl.impact.RadioTowerState"
     LMCP_TYPE_ID = 5
+    LMCP_VERSION = 14
     Enabled: bool = True
 
 
@@ -158,6 +163,7 @@ class ImpactPayloadConfiguration(cmasi.PayloadConfiguration):
     LMCP_NAME = "ImpactPayloadConfiguration"
     LMCP_FULL_NAME = "afrl.impact.ImpactPayloadConfiguration"
     LMCP_TYPE_ID = 6
+    LMCP_VERSION = 14
     AvailablePayloads: list[ImpactPayloadType] = field(default_factory=list)
 
 
@@ -172,6 +178,7 @@ class DeployImpactPayload(cmasi.VehicleAction):
     LMCP_NAME = "DeployImpactPayload"
     LMCP_FULL_NAME = "afrl.impact.DeployImpactPayload"
     LMCP_TYPE_ID = 7
+    LMCP_VERSION = 14
     VehicleID: int = 0
     DeployedPayload: ImpactPayloadType = ImpactPayloadType.Unknown
     TargetEntityID: int = 0
@@ -190,6 +197,7 @@ class PowerPlantState(cmasi.PayloadState):
     LMCP_NAME = "PowerPlantState"
     LMCP_FULL_NAME = "afrl.impact.PowerPlantState"
     LMCP_TYPE_ID = 8
+    LMCP_VERSION = 14
     ActivePowerPlant: PowerPlant = PowerPlant.Gasoline
 
 
@@ -204,6 +212,7 @@ class BatchRoutePlanRequest(LmcpObject):
     LMCP_NAME = "BatchRoutePlanRequest"
     LMCP_FULL_NAME = "afrl.impact.BatchRoutePlanRequest"
     LMCP_TYPE_ID = 9
+    LMCP_VERSION = 14
     RequestID: int = 0
     Vehicles: list[int] = field(default_factory=list)
     TaskList: list[int] = field(default_factory=list)
@@ -230,6 +239,7 @@ class BatchRoutePlanResponse(LmcpObject):
     LMCP_NAME = "BatchRoutePlanResponse"
     LMCP_FULL_NAME = "afrl.impact.BatchRoutePlanResponse"
     LMCP_TYPE_ID = 10
+    LMCP_VERSION = 14
     ResponseID: int = 0
     VehicleTiming: list[TaskTimingPair] = field(default_factory=list)
 
@@ -246,6 +256,7 @@ class TaskTimingPair(LmcpObject):
     LMCP_NAME = "TaskTimingPair"
     LMCP_FULL_NAME = "afrl.impact.TaskTimingPair"
     LMCP_TYPE_ID = 11
+    LMCP_VERSION = 14
     VehicleID: int = 0
     InitialTaskID: int = 0
     InitialTaskPercentage: float = 0.0
@@ -268,6 +279,7 @@ class BatchSummaryRequest(LmcpObject):
     LMCP_NAME = "BatchSummaryRequest"
     LMCP_FULL_NAME = "afrl.impact.BatchSummaryRequest"
     LMCP_TYPE_ID = 12
+    LMCP_VERSION = 14
     RequestID: int = 0
     Vehicles: list[int] = field(default_factory=list)
     TaskList: list[int] = field(default_factory=list)
@@ -292,6 +304,7 @@ class BatchSummaryResponse(LmcpObject):
     LMCP_NAME = "BatchSummaryResponse"
     LMCP_FULL_NAME = "afrl.impact.BatchSummaryResponse"
     LMCP_TYPE_ID = 13
+    LMCP_VERSION = 14
     ResponseID: int = 0
     Summaries: list[TaskSummary] = field(default_factory=list)
 
@@ -308,6 +321,7 @@ class TaskSummary(LmcpObject):
     LMCP_NAME = "TaskSummary"
     LMCP_FULL_NAME = "afrl.impact.TaskSummary"
     LMCP_TYPE_ID = 14
+    LMCP_VERSION = 14
     TaskID: int = 0
     PerformingVehicles: list[VehicleSummary] = field(default_factory=list)
     BestEffort: float = 100.0
@@ -326,6 +340,7 @@ class VehicleSummary(LmcpObject):
     LMCP_NAME = "VehicleSummary"
     LMCP_FULL_NAME = "afrl.impact.VehicleSummary"
     LMCP_TYPE_ID = 15
+    LMCP_VERSION = 14
     VehicleID: int = 0
     DestinationTaskID: int = 0
     InitialTaskID: int = 0
@@ -364,6 +379,7 @@ class SpeedAltPair(LmcpObject):
     LMCP_NAME = "SpeedAltPair"
     LMCP_FULL_NAME = "afrl.impact.SpeedAltPair"
     LMCP_TYPE_ID = 16
+    LMCP_VERSION = 14
     VehicleID: int = 0
     TaskID: int = 0
     Speed: float = 0.0
@@ -386,6 +402,7 @@ class ImpactAutomationRequest(LmcpObject):
     LMCP_NAME = "ImpactAutomationRequest"
     LMCP_FULL_NAME = "afrl.impact.ImpactAutomationRequest"
     LMCP_TYPE_ID = 17
+    LMCP_VERSION = 14
     RequestID: int = 0
     TrialRequest: cmasi.AutomationRequest = field(default_factory=cmasi.AutomationRequest)
     OverridePlanningConditions: list[SpeedAltPair] = field(default_factory=list)
@@ -410,6 +427,7 @@ class ImpactAutomationResponse(LmcpObject):
     LMCP_NAME = "ImpactAutomationResponse"
     LMCP_FULL_NAME = "afrl.impact.ImpactAutomationResponse"
     LMCP_TYPE_ID = 18
+    LMCP_VERSION = 14
     ResponseID: int = 0
     TrialResponse: cmasi.AutomationResponse = field(default_factory=cmasi.AutomationResponse)
     PlayID: int = 0
@@ -434,6 +452,7 @@ class PointOfInterest(LmcpObject):
     LMCP_NAME = "PointOfInterest"
     LMCP_FULL_NAME = "afrl.impact.PointOfInterest"
     LMCP_TYPE_ID = 19
+    LMCP_VERSION = 14
     PointID: int = 0
     Location: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     PointAction: AreaActionOptions = AreaActionOptions.Created
@@ -456,6 +475,7 @@ class LineOfInterest(LmcpObject):
     LMCP_NAME = "LineOfInterest"
     LMCP_FULL_NAME = "afrl.impact.LineOfInterest"
     LMCP_TYPE_ID = 20
+    LMCP_VERSION = 14
     LineID: int = 0
     Line: list[cmasi.Location3D] = field(default_factory=list)
     LineAction: AreaActionOptions = AreaActionOptions.Created
@@ -478,6 +498,7 @@ class AreaOfInterest(LmcpObject):
     LMCP_NAME = "AreaOfInterest"
     LMCP_FULL_NAME = "afrl.impact.AreaOfInterest"
     LMCP_TYPE_ID = 21
+    LMCP_VERSION = 14
     AreaID: int = 0
     Area: cmasi.AbstractGeometry = field(default_factory=cmasi.AbstractGeometry)
     AreaAction: AreaActionOptions = AreaActionOptions.Created
@@ -500,6 +521,7 @@ class ImpactPointSearchTask(cmasi.SearchTask):
     LMCP_NAME = "ImpactPointSearchTask"
     LMCP_FULL_NAME = "afrl.impact.ImpactPointSearchTask"
     LMCP_TYPE_ID = 22
+    LMCP_VERSION = 14
     SearchLocationID: int = 0
     SearchLocation: cmasi.Location3D | None = None
     StandoffDistance: float = 0.0
@@ -522,6 +544,7 @@ class PatternSearchTask(cmasi.SearchTask):
     LMCP_NAME = "PatternSearchTask"
     LMCP_FULL_NAME = "afrl.impact.PatternSearchTask"
     LMCP_TYPE_ID = 23
+    LMCP_VERSION = 14
     SearchLocationID: int = 0
     SearchLocation: cmasi.Location3D | None = None
     Pattern: AreaSearchPattern = AreaSearchPattern.Spiral
@@ -542,6 +565,7 @@ class AngledAreaSearchTask(cmasi.SearchTask):
     LMCP_NAME = "AngledAreaSearchTask"
     LMCP_FULL_NAME = "afrl.impact.AngledAreaSearchTask"
     LMCP_TYPE_ID = 24
+    LMCP_VERSION = 14
     SearchAreaID: int = 0
     SweepAngle: float = 0.0
     StartPoint: cmasi.Location3D | None = None
@@ -560,6 +584,7 @@ class ImpactLineSearchTask(cmasi.SearchTask):
     LMCP_NAME = "ImpactLineSearchTask"
     LMCP_FULL_NAME = "afrl.impact.ImpactLineSearchTask"
     LMCP_TYPE_ID = 25
+    LMCP_VERSION = 14
     LineID: int = 0
     ViewAngleList: list[cmasi.Wedge] = field(default_factory=list)
     UseInertialViewAngles: bool = False
@@ -578,6 +603,7 @@ class WatchTask(cmasi.SearchTask):
     LMCP_NAME = "WatchTask"
     LMCP_FULL_NAME = "afrl.impact.WatchTask"
     LMCP_TYPE_ID = 26
+    LMCP_VERSION = 14
     WatchedEntityID: int = 0
 
 
@@ -592,6 +618,7 @@ class MultiVehicleWatchTask(cmasi.SearchTask):
     LMCP_NAME = "MultiVehicleWatchTask"
     LMCP_FULL_NAME = "afrl.impact.MultiVehicleWatchTask"
     LMCP_TYPE_ID = 27
+    LMCP_VERSION = 14
     WatchedEntityID: int = 0
     NumberVehicles: int = 1
 
@@ -608,6 +635,7 @@ class CommRelayTask(cmasi.Task):
     LMCP_NAME = "CommRelayTask"
     LMCP_FULL_NAME = "afrl.impact.CommRelayTask"
     LMCP_TYPE_ID = 28
+    LMCP_VERSION = 14
     SupportedEntityID: int = 0
     DestinationLocation: cmasi.Location3D | None = None
     TowerID: int = 0
@@ -626,6 +654,7 @@ class CordonTask(cmasi.Task):
     LMCP_NAME = "CordonTask"
     LMCP_FULL_NAME = "afrl.impact.CordonTask"
     LMCP_TYPE_ID = 29
+    LMCP_VERSION = 14
     CordonLocation: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     StandoffDistance: float = 100.0
 
@@ -642,6 +671,7 @@ class BlockadeTask(cmasi.Task):
     LMCP_NAME = "BlockadeTask"
     LMCP_FULL_NAME = "afrl.impact.BlockadeTask"
     LMCP_TYPE_ID = 30
+    LMCP_VERSION = 14
     BlockedEntityID: int = 0
     StandoffDistance: float = 0.0
     NumberVehicles: int = 1
@@ -662,6 +692,7 @@ class EscortTask(cmasi.SearchTask):
     LMCP_NAME = "EscortTask"
     LMCP_FULL_NAME = "afrl.impact.EscortTask"
     LMCP_TYPE_ID = 31
+    LMCP_VERSION = 14
     SupportedEntityID: int = 0
     RouteID: int = 0
     PrescribedWaypoints: list[cmasi.Waypoint] = field(default_factory=list)
@@ -682,6 +713,7 @@ class ConfigurationRequest(LmcpObject):
     LMCP_NAME = "ConfigurationRequest"
     LMCP_FULL_NAME = "afrl.impact.ConfigurationRequest"
     LMCP_TYPE_ID = 32
+    LMCP_VERSION = 14
     VehicleID: list[int] = field(default_factory=list)
 
 
@@ -694,6 +726,7 @@ class WaterReport(LmcpObject):
     LMCP_NAME = "WaterReport"
     LMCP_FULL_NAME = "afrl.impact.WaterReport"
     LMCP_TYPE_ID = 33
+    LMCP_VERSION = 14
     Area: cmasi.AbstractGeometry = field(default_factory=cmasi.AbstractGeometry)
     CurrentSpeed: float = 0.0
     CurrentDirection: float = 0.0
@@ -716,6 +749,7 @@ class WaterZone(cmasi.AbstractZone):
     LMCP_NAME = "WaterZone"
     LMCP_FULL_NAME = "afrl.impact.WaterZone"
     LMCP_TYPE_ID = 34
+    LMCP_VERSION = 14
 
 
 WaterZone.LMCP_FIELDS = cmasi.AbstractZone.LMCP_FIELDS + ()
@@ -727,6 +761,7 @@ class PayloadDropTask(cmasi.Task):
     LMCP_NAME = "PayloadDropTask"
     LMCP_FULL_NAME = "afrl.impact.PayloadDropTask"
     LMCP_TYPE_ID = 35
+    LMCP_VERSION = 14
     DropLocation: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     BDALocation: cmasi.Location3D = field(default_factory=cmasi.Location3D)
 

@@ -42,7 +42,8 @@ INT_RANGES: dict[str, tuple[int, int]] = {
 @dataclass(frozen=True, slots=True)
 class FieldSpec:
     """One MDM field: ``kind`` is "prim", "enum" or "struct"; ``type`` the primitive name or
-    the full LMCP name of the enum/struct; ``length`` is set for fixed-size arrays."""
+    the full LMCP name of the enum/struct; ``length`` is set for fixed-size arrays; ``large``
+    marks a LargeArray (its element count is a uint32 on the LMCP wire, not a uint16)."""
 
     name: str
     kind: str
@@ -50,6 +51,7 @@ class FieldSpec:
     array: bool = False
     length: int | None = None
     optional: bool = False
+    large: bool = False
 
 
 class LmcpEnum(enum.IntEnum):
@@ -66,4 +68,5 @@ class LmcpObject:
     LMCP_NAME: ClassVar[str] = ""
     LMCP_FULL_NAME: ClassVar[str] = ""
     LMCP_TYPE_ID: ClassVar[int] = 0
+    LMCP_VERSION: ClassVar[int] = 0  # the series' MDM <Version>, sent in every object prefix
     LMCP_FIELDS: ClassVar[tuple[FieldSpec, ...]] = ()

@@ -21,6 +21,7 @@ class EntityPerception(LmcpObject):
     LMCP_NAME = "EntityPerception"
     LMCP_FULL_NAME = "afrl.cmasi.perceive.EntityPerception"
     LMCP_TYPE_ID = 1
+    LMCP_VERSION = 1
     PerceivedEntityID: int = 0
     PerceiverID: int = 0
     PerceiverPayloads: list[int] = field(default_factory=list)
@@ -57,6 +58,7 @@ class TrackEntityAction(cmasi.VehicleAction):
     LMCP_NAME = "TrackEntityAction"
     LMCP_FULL_NAME = "afrl.cmasi.perceive.TrackEntityAction"
     LMCP_TYPE_ID = 2
+    LMCP_VERSION = 1
     EntityID: int = 0
     SensorID: int = 0
     ReturnToWaypoint: int = 0
@@ -75,6 +77,7 @@ class TrackEntityTask(cmasi.Task):
     LMCP_NAME = "TrackEntityTask"
     LMCP_FULL_NAME = "afrl.cmasi.perceive.TrackEntityTask"
     LMCP_TYPE_ID = 3
+    LMCP_VERSION = 1
     EntityID: int = 0
     SensorModality: cmasi.WavelengthBand = cmasi.WavelengthBand.AllAny
     GroundSampleDistance: float = 0.0

@@ -21,6 +21,7 @@ class GraphNode(LmcpObject):
     LMCP_NAME = "GraphNode"
     LMCP_FULL_NAME = "uxas.messages.route.GraphNode"
     LMCP_TYPE_ID = 1
+    LMCP_VERSION = 4
     NodeID: int = 0
     Coordinates: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     AssociatedEdges: list[int] = field(default_factory=list)
@@ -39,6 +40,7 @@ class GraphEdge(LmcpObject):
     LMCP_NAME = "GraphEdge"
     LMCP_FULL_NAME = "uxas.messages.route.GraphEdge"
     LMCP_TYPE_ID = 2
+    LMCP_VERSION = 4
     EdgeID: int = 0
     StartNode: int = 0
     EndNode: int = 0
@@ -59,6 +61,7 @@ class GraphRegion(LmcpObject):
     LMCP_NAME = "GraphRegion"
     LMCP_FULL_NAME = "uxas.messages.route.GraphRegion"
     LMCP_TYPE_ID = 3
+    LMCP_VERSION = 4
     ID: int = 0
     NodeList: list[GraphNode] = field(default_factory=list)
     EdgeList: list[GraphEdge] = field(default_factory=list)
@@ -66,8 +69,8 @@ class GraphRegion(LmcpObject):
 
 GraphRegion.LMCP_FIELDS = (
     FieldSpec("ID", "prim", "int64"),
-    FieldSpec("NodeList", "struct", "uxas.messages.route.GraphNode", array=True),
-    FieldSpec("EdgeList", "struct", "uxas.messages.route.GraphEdge", array=True),
+    FieldSpec("NodeList", "struct", "uxas.messages.route.GraphNode", array=True, large=True),
+    FieldSpec("EdgeList", "struct", "uxas.messages.route.GraphEdge", array=True, large=True),
 )
 
 
@@ -77,6 +80,7 @@ class RouteConstraints(LmcpObject):
     LMCP_NAME = "RouteConstraints"
     LMCP_FULL_NAME = "uxas.messages.route.RouteConstraints"
     LMCP_TYPE_ID = 4
+    LMCP_VERSION = 4
     RouteID: int = 0
     StartLocation: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     StartHeading: float = 0.0
@@ -103,6 +107,7 @@ class RouteRequest(LmcpObject):
     LMCP_NAME = "RouteRequest"
     LMCP_FULL_NAME = "uxas.messages.route.RouteRequest"
     LMCP_TYPE_ID = 5
+    LMCP_VERSION = 4
     RequestID: int = 0
     AssociatedTaskID: int = 0
     VehicleID: list[int] = field(default_factory=list)
@@ -127,6 +132,7 @@ class RoutePlanRequest(LmcpObject):
     LMCP_NAME = "RoutePlanRequest"
     LMCP_FULL_NAME = "uxas.messages.route.RoutePlanRequest"
     LMCP_TYPE_ID = 6
+    LMCP_VERSION = 4
     RequestID: int = 0
     AssociatedTaskID: int = 0
     VehicleID: int = 0
@@ -151,6 +157,7 @@ class RoutePlan(LmcpObject):
     LMCP_NAME = "RoutePlan"
     LMCP_FULL_NAME = "uxas.messages.route.RoutePlan"
     LMCP_TYPE_ID = 7
+    LMCP_VERSION = 4
     RouteID: int = 0
     Waypoints: list[cmasi.Waypoint] = field(default_factory=list)
     RouteCost: int = -1
@@ -171,6 +178,7 @@ class RoutePlanResponse(LmcpObject):
     LMCP_NAME = "RoutePlanResponse"
     LMCP_FULL_NAME = "uxas.messages.route.RoutePlanResponse"
     LMCP_TYPE_ID = 8
+    LMCP_VERSION = 4
     ResponseID: int = 0
     AssociatedTaskID: int = 0
     VehicleID: int = 0
@@ -193,6 +201,7 @@ class RouteResponse(LmcpObject):
     LMCP_NAME = "RouteResponse"
     LMCP_FULL_NAME = "uxas.messages.route.RouteResponse"
     LMCP_TYPE_ID = 9
+    LMCP_VERSION = 4
     ResponseID: int = 0
     Routes: list[RoutePlanResponse] = field(default_factory=list)
 
@@ -209,6 +218,7 @@ class EgressRouteRequest(LmcpObject):
     LMCP_NAME = "EgressRouteRequest"
     LMCP_FULL_NAME = "uxas.messages.route.EgressRouteRequest"
     LMCP_TYPE_ID = 10
+    LMCP_VERSION = 4
     RequestID: int = 0
     StartLocation: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     Radius: float = 60.0
@@ -227,6 +237,7 @@ class EgressRouteResponse(LmcpObject):
     LMCP_NAME = "EgressRouteResponse"
     LMCP_FULL_NAME = "uxas.messages.route.EgressRouteResponse"
     LMCP_TYPE_ID = 11
+    LMCP_VERSION = 4
     ResponseID: int = 0
     NodeLocations: list[cmasi.Location3D] = field(default_factory=list)
     Headings: list[float] = field(default_factory=list)
@@ -245,6 +256,7 @@ class RoadPointsConstraints(LmcpObject):
     LMCP_NAME = "RoadPointsConstraints"
     LMCP_FULL_NAME = "uxas.messages.route.RoadPointsConstraints"
     LMCP_TYPE_ID = 12
+    LMCP_VERSION = 4
     RoadPointsID: int = 0
     StartLocation: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     EndLocation: cmasi.Location3D = field(default_factory=cmasi.Location3D)
@@ -263,6 +275,7 @@ class RoadPointsRequest(LmcpObject):
     LMCP_NAME = "RoadPointsRequest"
     LMCP_FULL_NAME = "uxas.messages.route.RoadPointsRequest"
     LMCP_TYPE_ID = 13
+    LMCP_VERSION = 4
     RequestID: int = 0
     RoadPointsRequests: list[RoadPointsConstraints] = field(default_factory=list)
 
@@ -281,6 +294,7 @@ class RoadPointsResponse(LmcpObject):
     LMCP_NAME = "RoadPointsResponse"
     LMCP_FULL_NAME = "uxas.messages.route.RoadPointsResponse"
     LMCP_TYPE_ID = 14
+    LMCP_VERSION = 4
     ResponseID: int = 0
     RoadPointsResponses: list[impact.LineOfInterest] = field(default_factory=list)
 

@@ -21,6 +21,7 @@ class VideoRecord(LmcpObject):
     LMCP_NAME = "VideoRecord"
     LMCP_FULL_NAME = "uxas.messages.uxnative.VideoRecord"
     LMCP_TYPE_ID = 1
+    LMCP_VERSION = 9
     Record: bool = False
 
 
@@ -33,6 +34,7 @@ class StartupComplete(LmcpObject):
     LMCP_NAME = "StartupComplete"
     LMCP_FULL_NAME = "uxas.messages.uxnative.StartupComplete"
     LMCP_TYPE_ID = 2
+    LMCP_VERSION = 9
 
 
 StartupComplete.LMCP_FIELDS = ()
@@ -44,6 +46,7 @@ class CreateNewService(LmcpObject):
     LMCP_NAME = "CreateNewService"
     LMCP_FULL_NAME = "uxas.messages.uxnative.CreateNewService"
     LMCP_TYPE_ID = 3
+    LMCP_VERSION = 9
     ServiceID: int = 0
     XmlConfiguration: str = ""
     EntityConfigurations: list[cmasi.EntityConfiguration] = field(default_factory=list)
@@ -78,6 +81,7 @@ class KillService(LmcpObject):
     LMCP_NAME = "KillService"
     LMCP_FULL_NAME = "uxas.messages.uxnative.KillService"
     LMCP_TYPE_ID = 4
+    LMCP_VERSION = 9
     ServiceID: int = 0
 
 
@@ -90,6 +94,7 @@ class IncrementWaypoint(LmcpObject):
     LMCP_NAME = "IncrementWaypoint"
     LMCP_FULL_NAME = "uxas.messages.uxnative.IncrementWaypoint"
     LMCP_TYPE_ID = 5
+    LMCP_VERSION = 9
     VehicleID: int = 0
 
 
@@ -102,6 +107,7 @@ class SafeHeadingAction(cmasi.VehicleAction):
     LMCP_NAME = "SafeHeadingAction"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SafeHeadingAction"
     LMCP_TYPE_ID = 6
+    LMCP_VERSION = 9
     VehicleID: int = 0
     OperatingRegion: int = 0
     LeadAheadDistance: float = 1000.0
@@ -138,6 +144,7 @@ class EntityLocation(LmcpObject):
     LMCP_NAME = "EntityLocation"
     LMCP_FULL_NAME = "uxas.messages.uxnative.EntityLocation"
     LMCP_TYPE_ID = 7
+    LMCP_VERSION = 9
     EntityID: int = 0
     Position: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     Time: int = 0
@@ -156,6 +163,7 @@ class BandwidthTest(EntityLocation):
     LMCP_NAME = "BandwidthTest"
     LMCP_FULL_NAME = "uxas.messages.uxnative.BandwidthTest"
     LMCP_TYPE_ID = 8
+    LMCP_VERSION = 9
     MessageID: int = 0
     Payload: str = ""
 
@@ -172,6 +180,7 @@ class BandwidthReceiveReport(LmcpObject):
     LMCP_NAME = "BandwidthReceiveReport"
     LMCP_FULL_NAME = "uxas.messages.uxnative.BandwidthReceiveReport"
     LMCP_TYPE_ID = 9
+    LMCP_VERSION = 9
     EntitySender: EntityLocation = field(default_factory=EntityLocation)
     EntityReceiver: EntityLocation = field(default_factory=EntityLocation)
     TransferPayloadSize: int = 0
@@ -190,6 +199,7 @@ class SubTaskExecution(LmcpObject):
     LMCP_NAME = "SubTaskExecution"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SubTaskExecution"
     LMCP_TYPE_ID = 10
+    LMCP_VERSION = 9
     SubTasks: list[cmasi.Task] = field(default_factory=list)
     StrictOrder: bool = False
 
@@ -206,6 +216,7 @@ class SubTaskAssignment(LmcpObject):
     LMCP_NAME = "SubTaskAssignment"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SubTaskAssignment"
     LMCP_TYPE_ID = 11
+    LMCP_VERSION = 9
     SubTasks: list[cmasi.Task] = field(default_factory=list)
     Neighbors: list[cmasi.EntityState] = field(default_factory=list)
 
@@ -222,6 +233,7 @@ class AutopilotKeepAlive(LmcpObject):
     LMCP_NAME = "AutopilotKeepAlive"
     LMCP_FULL_NAME = "uxas.messages.uxnative.AutopilotKeepAlive"
     LMCP_TYPE_ID = 12
+    LMCP_VERSION = 9
     AutopilotEnabled: bool = True
     SpeedAuthorized: bool = True
     GimbalEnabled: bool = True
@@ -246,6 +258,7 @@ class OnboardStatusReport(LmcpObject):
     LMCP_NAME = "OnboardStatusReport"
     LMCP_FULL_NAME = "uxas.messages.uxnative.OnboardStatusReport"
     LMCP_TYPE_ID = 13
+    LMCP_VERSION = 9
     VehicleID: int = 0
     ConnectedEntities: list[int] = field(default_factory=list)
     CurrentTaskList: list[int] = field(default_factory=list)
@@ -274,6 +287,7 @@ class EntityJoin(LmcpObject):
     LMCP_NAME = "EntityJoin"
     LMCP_FULL_NAME = "uxas.messages.uxnative.EntityJoin"
     LMCP_TYPE_ID = 14
+    LMCP_VERSION = 9
     EntityID: int = 0
     Label: str = ""
 
@@ -290,6 +304,7 @@ class EntityExit(LmcpObject):
     LMCP_NAME = "EntityExit"
     LMCP_FULL_NAME = "uxas.messages.uxnative.EntityExit"
     LMCP_TYPE_ID = 15
+    LMCP_VERSION = 9
     EntityID: int = 0
     Label: str = ""
 
@@ -306,6 +321,7 @@ class SimulationTimeStepAcknowledgement(LmcpObject):
     LMCP_NAME = "SimulationTimeStepAcknowledgement"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SimulationTimeStepAcknowledgement"
     LMCP_TYPE_ID = 16
+    LMCP_VERSION = 9
     VehicleID: int = 0
     ReportedTime: int = 0
 
@@ -322,6 +338,7 @@ class SpeedOverrideAction(cmasi.VehicleAction):
     LMCP_NAME = "SpeedOverrideAction"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SpeedOverrideAction"
     LMCP_TYPE_ID = 17
+    LMCP_VERSION = 9
     VehicleID: int = 0
     Speed: float = 0.0
 

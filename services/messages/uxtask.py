@@ -21,6 +21,7 @@ class AssignmentCoordinatorTask(cmasi.Task):
     LMCP_NAME = "AssignmentCoordinatorTask"
     LMCP_FULL_NAME = "uxas.messages.task.AssignmentCoordinatorTask"
     LMCP_TYPE_ID = 1
+    LMCP_VERSION = 8
 
 
 AssignmentCoordinatorTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + ()
@@ -32,6 +33,7 @@ class RendezvousTask(cmasi.Task):
     LMCP_NAME = "RendezvousTask"
     LMCP_FULL_NAME = "uxas.messages.task.RendezvousTask"
     LMCP_TYPE_ID = 2
+    LMCP_VERSION = 8
     NumberOfParticipants: int = 0
     RendezvousStates: list[PlanningState] = field(default_factory=list)
 
@@ -48,6 +50,7 @@ class PlanningState(LmcpObject):
     LMCP_NAME = "PlanningState"
     LMCP_FULL_NAME = "uxas.messages.task.PlanningState"
     LMCP_TYPE_ID = 3
+    LMCP_VERSION = 8
     EntityID: int = 0
     PlanningPosition: cmasi.Location3D = field(default_factory=cmasi.Location3D)
     PlanningHeading: float = 0.0
@@ -66,6 +69,7 @@ class AssignmentCoordination(LmcpObject):
     LMCP_NAME = "AssignmentCoordination"
     LMCP_FULL_NAME = "uxas.messages.task.AssignmentCoordination"
     LMCP_TYPE_ID = 4
+    LMCP_VERSION = 8
     CoordinatedAutomationRequestID: int = 0
     PlanningState: PlanningState = field(default_factory=PlanningState)
 
@@ -82,6 +86,7 @@ class CoordinatedAutomationRequest(LmcpObject):
     LMCP_NAME = "CoordinatedAutomationRequest"
     LMCP_FULL_NAME = "uxas.messages.task.CoordinatedAutomationRequest"
     LMCP_TYPE_ID = 5
+    LMCP_VERSION = 8
     RequestID: int = 0
     MaximumResponseTime: int = -1
     OriginalRequest: cmasi.AutomationRequest = field(default_factory=cmasi.AutomationRequest)
@@ -102,6 +107,7 @@ class TaskAutomationRequest(LmcpObject):
     LMCP_NAME = "TaskAutomationRequest"
     LMCP_FULL_NAME = "uxas.messages.task.TaskAutomationRequest"
     LMCP_TYPE_ID = 6
+    LMCP_VERSION = 8
     RequestID: int = 0
     OriginalRequest: cmasi.AutomationRequest = field(default_factory=cmasi.AutomationRequest)
     SandBoxRequest: bool = False
@@ -122,6 +128,7 @@ class TaskAutomationResponse(LmcpObject):
     LMCP_NAME = "TaskAutomationResponse"
     LMCP_FULL_NAME = "uxas.messages.task.TaskAutomationResponse"
     LMCP_TYPE_ID = 7
+    LMCP_VERSION = 8
     ResponseID: int = 0
     OriginalResponse: cmasi.AutomationResponse = field(default_factory=cmasi.AutomationResponse)
     FinalStates: list[PlanningState] = field(default_factory=list)
@@ -140,6 +147,7 @@ class UniqueAutomationRequest(LmcpObject):
     LMCP_NAME = "UniqueAutomationRequest"
     LMCP_FULL_NAME = "uxas.messages.task.UniqueAutomationRequest"
     LMCP_TYPE_ID = 8
+    LMCP_VERSION = 8
     RequestID: int = 0
     OriginalRequest: cmasi.AutomationRequest = field(default_factory=cmasi.AutomationRequest)
     SandBoxRequest: bool = False
@@ -160,6 +168,7 @@ class UniqueAutomationResponse(LmcpObject):
     LMCP_NAME = "UniqueAutomationResponse"
     LMCP_FULL_NAME = "uxas.messages.task.UniqueAutomationResponse"
     LMCP_TYPE_ID = 9
+    LMCP_VERSION = 8
     ResponseID: int = 0
     OriginalResponse: cmasi.AutomationResponse = field(default_factory=cmasi.AutomationResponse)
     FinalStates: list[PlanningState] = field(default_factory=list)
@@ -178,6 +187,7 @@ class SensorFootprintRequests(LmcpObject):
     LMCP_NAME = "SensorFootprintRequests"
     LMCP_FULL_NAME = "uxas.messages.task.SensorFootprintRequests"
     LMCP_TYPE_ID = 10
+    LMCP_VERSION = 8
     RequestID: int = 0
     Footprints: list[FootprintRequest] = field(default_factory=list)
 
@@ -194,6 +204,7 @@ class FootprintRequest(LmcpObject):
     LMCP_NAME = "FootprintRequest"
     LMCP_FULL_NAME = "uxas.messages.task.FootprintRequest"
     LMCP_TYPE_ID = 11
+    LMCP_VERSION = 8
     FootprintRequestID: int = 0
     VehicleID: int = 0
     EligibleWavelengths: list[cmasi.WavelengthBand] = field(default_factory=list)
@@ -218,6 +229,7 @@ class SensorFootprint(LmcpObject):
     LMCP_NAME = "SensorFootprint"
     LMCP_FULL_NAME = "uxas.messages.task.SensorFootprint"
     LMCP_TYPE_ID = 12
+    LMCP_VERSION = 8
     FootprintResponseID: int = 0
     VehicleID: int = 0
     CameraID: int = 0
@@ -260,6 +272,7 @@ class SensorFootprintResponse(LmcpObject):
     LMCP_NAME = "SensorFootprintResponse"
     LMCP_FULL_NAME = "uxas.messages.task.SensorFootprintResponse"
     LMCP_TYPE_ID = 13
+    LMCP_VERSION = 8
     ResponseID: int = 0
     Footprints: list[SensorFootprint] = field(default_factory=list)
 
@@ -276,6 +289,7 @@ class TaskImplementationRequest(LmcpObject):
     LMCP_NAME = "TaskImplementationRequest"
     LMCP_FULL_NAME = "uxas.messages.task.TaskImplementationRequest"
     LMCP_TYPE_ID = 14
+    LMCP_VERSION = 8
     RequestID: int = 0
     CorrespondingAutomationRequestID: int = 0
     StartingWaypointID: int = 0
@@ -312,6 +326,7 @@ class TaskImplementationResponse(LmcpObject):
     LMCP_NAME = "TaskImplementationResponse"
     LMCP_FULL_NAME = "uxas.messages.task.TaskImplementationResponse"
     LMCP_TYPE_ID = 15
+    LMCP_VERSION = 8
     ResponseID: int = 0
     CorrespondingAutomationRequestID: int = 0
     TaskID: int = 0
@@ -342,6 +357,7 @@ class AssignmentCostMatrix(LmcpObject):
     LMCP_NAME = "AssignmentCostMatrix"
     LMCP_FULL_NAME = "uxas.messages.task.AssignmentCostMatrix"
     LMCP_TYPE_ID = 16
+    LMCP_VERSION = 8
     CorrespondingAutomationRequestID: int = 0
     TaskLevelRelationship: str = ""
     TaskList: list[int] = field(default_factory=list)
@@ -364,6 +380,7 @@ class TaskOptionCost(LmcpObject):
     LMCP_NAME = "TaskOptionCost"
     LMCP_FULL_NAME = "uxas.messages.task.TaskOptionCost"
     LMCP_TYPE_ID = 17
+    LMCP_VERSION = 8
     VehicleID: int = 0
     IntialTaskID: int = 0
     IntialTaskOption: int = 0
@@ -388,6 +405,7 @@ class TaskAssignment(LmcpObject):
     LMCP_NAME = "TaskAssignment"
     LMCP_FULL_NAME = "uxas.messages.task.TaskAssignment"
     LMCP_TYPE_ID = 18
+    LMCP_VERSION = 8
     TaskID: int = 0
     OptionID: int = 0
     AssignedVehicle: int = 0
@@ -410,6 +428,7 @@ class TaskAssignmentSummary(LmcpObject):
     LMCP_NAME = "TaskAssignmentSummary"
     LMCP_FULL_NAME = "uxas.messages.task.TaskAssignmentSummary"
     LMCP_TYPE_ID = 19
+    LMCP_VERSION = 8
     CorrespondingAutomationRequestID: int = 0
     OperatingRegion: int = 0
     TaskList: list[TaskAssignment] = field(default_factory=list)
@@ -428,6 +447,7 @@ class TaskOption(LmcpObject):
     LMCP_NAME = "TaskOption"
     LMCP_FULL_NAME = "uxas.messages.task.TaskOption"
     LMCP_TYPE_ID = 20
+    LMCP_VERSION = 8
     TaskID: int = 0
     OptionID: int = 0
     EligibleEntities: list[int] = field(default_factory=list)
@@ -456,6 +476,7 @@ class TaskPlanOptions(LmcpObject):
     LMCP_NAME = "TaskPlanOptions"
     LMCP_FULL_NAME = "uxas.messages.task.TaskPlanOptions"
     LMCP_TYPE_ID = 21
+    LMCP_VERSION = 8
     CorrespondingAutomationRequestID: int = 0
     TaskID: int = 0
     Composition: str = ""
@@ -476,6 +497,7 @@ class TaskPause(LmcpObject):
     LMCP_NAME = "TaskPause"
     LMCP_FULL_NAME = "uxas.messages.task.TaskPause"
     LMCP_TYPE_ID = 22
+    LMCP_VERSION = 8
     TaskID: int = 0
 
 
@@ -488,6 +510,7 @@ class TaskResume(LmcpObject):
     LMCP_NAME = "TaskResume"
     LMCP_FULL_NAME = "uxas.messages.task.TaskResume"
     LMCP_TYPE_ID = 23
+    LMCP_VERSION = 8
     TaskID: int = 0
     RestartCompletely: bool = False
     ReAssign: TaskAssignment | None = None
@@ -506,6 +529,7 @@ class TaskProgress(LmcpObject):
     LMCP_NAME = "TaskProgress"
     LMCP_FULL_NAME = "uxas.messages.task.TaskProgress"
     LMCP_TYPE_ID = 24
+    LMCP_VERSION = 8
     ResponseID: int = 0
     TaskID: int = 0
     PercentComplete: float = 0.0
@@ -526,6 +550,7 @@ class TaskProgressRequest(LmcpObject):
     LMCP_NAME = "TaskProgressRequest"
     LMCP_FULL_NAME = "uxas.messages.task.TaskProgressRequest"
     LMCP_TYPE_ID = 25
+    LMCP_VERSION = 8
     RequestID: int = 0
     TaskID: int = 0
 
@@ -542,6 +567,7 @@ class TaskInitialized(LmcpObject):
     LMCP_NAME = "TaskInitialized"
     LMCP_FULL_NAME = "uxas.messages.task.TaskInitialized"
     LMCP_TYPE_ID = 26
+    LMCP_VERSION = 8
     TaskID: int = 0
 
 
@@ -554,6 +580,7 @@ class TaskActive(LmcpObject):
     LMCP_NAME = "TaskActive"
     LMCP_FULL_NAME = "uxas.messages.task.TaskActive"
     LMCP_TYPE_ID = 27
+    LMCP_VERSION = 8
     TaskID: int = 0
     EntityID: int = 0
     TimeTaskActivated: int = 0
@@ -572,6 +599,7 @@ class TaskComplete(LmcpObject):
     LMCP_NAME = "TaskComplete"
     LMCP_FULL_NAME = "uxas.messages.task.TaskComplete"
     LMCP_TYPE_ID = 28
+    LMCP_VERSION = 8
     TaskID: int = 0
     EntitiesInvolved: list[int] = field(default_factory=list)
     TimeTaskCompleted: int = 0
@@ -590,6 +618,7 @@ class CancelTask(LmcpObject):
     LMCP_NAME = "CancelTask"
     LMCP_FULL_NAME = "uxas.messages.task.CancelTask"
     LMCP_TYPE_ID = 29
+    LMCP_VERSION = 8
     Vehicles: list[int] = field(default_factory=list)
     CanceledTasks: list[int] = field(default_factory=list)
 

@@ -21,6 +21,7 @@ class GroundVehicleConfiguration(cmasi.EntityConfiguration):
     LMCP_NAME = "GroundVehicleConfiguration"
     LMCP_FULL_NAME = "afrl.vehicles.GroundVehicleConfiguration"
     LMCP_TYPE_ID = 1
+    LMCP_VERSION = 1
     RoadGraphID: int = 0
     MinimumSpeed: float = 0.0
     MaximumSpeed: float = 0.0
@@ -41,6 +42,7 @@ class GroundVehicleState(cmasi.EntityState):
     LMCP_NAME = "GroundVehicleState"
     LMCP_FULL_NAME = "afrl.vehicles.GroundVehicleState"
     LMCP_TYPE_ID = 2
+    LMCP_VERSION = 1
 
 
 GroundVehicleState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + ()
@@ -52,6 +54,7 @@ class SurfaceVehicleConfiguration(cmasi.EntityConfiguration):
     LMCP_NAME = "SurfaceVehicleConfiguration"
     LMCP_FULL_NAME = "afrl.vehicles.SurfaceVehicleConfiguration"
     LMCP_TYPE_ID = 3
+    LMCP_VERSION = 1
     WaterArea: int = 0
     MinimumSpeed: float = 0.0
     MaximumSpeed: float = 0.0
@@ -76,6 +79,7 @@ class SurfaceVehicleState(cmasi.EntityState):
     LMCP_NAME = "SurfaceVehicleState"
     LMCP_FULL_NAME = "afrl.vehicles.SurfaceVehicleState"
     LMCP_TYPE_ID = 4
+    LMCP_VERSION = 1
     BankAngle: float = 0.0
     Speed: float = 0.0
 
@@ -92,6 +96,7 @@ class StationarySensorConfiguration(cmasi.EntityConfiguration):
     LMCP_NAME = "StationarySensorConfiguration"
     LMCP_FULL_NAME = "afrl.vehicles.StationarySensorConfiguration"
     LMCP_TYPE_ID = 5
+    LMCP_VERSION = 1
 
 
 StationarySensorConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS + ()
@@ -103,6 +108,7 @@ class StationarySensorState(cmasi.EntityState):
     LMCP_NAME = "StationarySensorState"
     LMCP_FULL_NAME = "afrl.vehicles.StationarySensorState"
     LMCP_TYPE_ID = 6
+    LMCP_VERSION = 1
 
 
 StationarySensorState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + ()

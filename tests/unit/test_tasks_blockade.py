@@ -5,7 +5,7 @@ fixed), options and teams as MultiVehicleWatch, and the block missions sent whil
 import math
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from services.messages import cmasi, impact, uxtask, vehicles
@@ -51,6 +51,19 @@ def spec_block_point(b, o, standoff, v):
     return o[0] + f * e * ex / size, o[1] + f * e * ey / size
 
 
+def on_a_boundary(b, o, standoff, v, tol=1e-6):
+    """A vehicle exactly 10 m from point e, or exactly e from O: the two constructions round
+    differently there, and either answer is right."""
+    size = math.hypot(b[0] - o[0], b[1] - o[1])
+    if size <= standoff:
+        return False
+    e = size - standoff
+    ux, uy = (b[0] - o[0]) / size, (b[1] - o[1]) / size
+    dx, dy = v[0] - o[0], v[1] - o[1]
+    along, across = dx * ux + dy * uy, -dx * uy + dy * ux
+    return abs(math.hypot(e - along, across) - 10) < tol or abs(math.hypot(dx, dy) - e) < tol
+
+
 def en(p):
     """(north, east) ↔ (east, north)."""
     return p[1], p[0]
@@ -85,6 +98,7 @@ def test_block_point_cases():
     st.tuples(st.floats(-4000, 4000), st.floats(-4000, 4000)),
 )
 def test_block_point_is_the_spec_construction(b, o, standoff, v):
+    assume(not on_a_boundary(b, o, standoff, v))
     got = block_point(b, o, standoff, v)
     want = en(spec_block_point(en(b), en(o), standoff, en(v)))
     assert got == pytest.approx(want, abs=1e-3)

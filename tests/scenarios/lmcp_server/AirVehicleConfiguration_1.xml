@@ -1,0 +1,30 @@
+<AirVehicleConfiguration Series="CMASI">
+    <ID>1</ID>
+    <Affiliation>Unknown</Affiliation>
+    <EntityType/>
+    <Label>UAV1</Label>
+    <NominalSpeed>22.0</NominalSpeed>
+    <NominalAltitude>300.0</NominalAltitude>
+    <NominalAltitudeType>MSL</NominalAltitudeType>
+    <PayloadConfigurationList/>
+    <Info/>
+    <MinimumSpeed>19.0</MinimumSpeed>
+    <MaximumSpeed>30.0</MaximumSpeed>
+    <NominalFlightProfile>
+        <FlightProfile Series="CMASI">
+            <Name>cruise</Name>
+            <Airspeed>22.0</Airspeed>
+            <PitchAngle>0.0</PitchAngle>
+            <VerticalSpeed>0.0</VerticalSpeed>
+            <MaxBankAngle>30.0</MaxBankAngle>
+            <EnergyRate>0.02</EnergyRate>
+        </FlightProfile>
+    </NominalFlightProfile>
+    <AlternateFlightProfiles/>
+    <AvailableLoiterTypes/>
+    <AvailableTurnTypes/>
+    <MinimumAltitude>0.0</MinimumAltitude>
+    <MinAltitudeType>AGL</MinAltitudeType>
+    <MaximumAltitude>1000000.0</MaximumAltitude>
+    <MaxAltitudeType>MSL</MaxAltitudeType>
+</AirVehicleConfiguration>
