@@ -127,10 +127,10 @@ def _set_message_timeout(mavsdk: Mavsdk, seconds: float) -> None:
 class Fleet:
     """Links to several vehicles at once through one mavsdk ground station.
 
-    ``entity_ids`` are the scenario's vehicle IDs; each is expected at sysid = the ID where it
-    fits in 1..250, else ``vehicles.sysid_for(ID)``. A vehicle with any other sysid is taken as
-    entity ID = sysid. ``on_state(AirVehicleState)`` runs for every position sample of every
-    vehicle; ``on_event(LinkEvent)`` for found / lost / recovered."""
+    ``entity_ids`` are the scenario's vehicle IDs; each is expected at its sysid of
+    ``vehicles.sysid_map(entity_ids)`` (the ID where it fits in 1..250). A vehicle with any
+    other sysid is taken as entity ID = sysid. ``on_state(AirVehicleState)`` runs for every
+    position sample of every vehicle; ``on_event(LinkEvent)`` for found / lost / recovered."""
 
     def __init__(
         self,
@@ -155,15 +155,7 @@ class Fleet:
         self.message_timeout_s = message_timeout_s
         self.signing_key = signing_key
         self.bridges: list[SigningBridge] = []
-        self.entity_of_sysid: dict[int, int] = {}
-        for eid in entity_ids:
-            sysid = vehicles.sysid_for(eid)
-            if sysid in self.entity_of_sysid and self.entity_of_sysid[sysid] != eid:
-                raise ValueError(
-                    f"vehicles {self.entity_of_sysid[sysid]} and {eid} both map to "
-                    f"MAVLink sysid {sysid}"
-                )
-            self.entity_of_sysid[sysid] = eid
+        self.entity_of_sysid = {s: e for e, s in vehicles.sysid_map(entity_ids).items()}
         self.on_state = on_state
         self.on_event = on_event
         self.lost_after_s = lost_after_s

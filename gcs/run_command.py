@@ -44,6 +44,16 @@ def bridge_types() -> dict[str, type[Bridge]]:
     return BRIDGE_TYPES
 
 
+def _sent_how(bridge: Bridge) -> str:
+    """What became of an export: a TcpBridge client queues while its peer is away; a server
+    with no client has nobody to send to (as OpenUxAS's ZMQ_STREAM)."""
+    if getattr(bridge, "connected", True):
+        return f"exported via {bridge.name}"
+    if getattr(bridge, "server", False):
+        return f"not sent: no client on {bridge.name}"
+    return f"queued for {bridge.name} (not connected yet)"
+
+
 class RunEvents:
     """The run's progress as events: requests, plans, exported missions, tasks, errors."""
 
@@ -79,7 +89,7 @@ class RunEvents:
                 self.first_mission_ms = self.event.now_ms()
             self.event(
                 f"MissionCommand {obj.CommandID} for vehicle {obj.VehicleID} "
-                f"({len(obj.WaypointList)} waypoints) exported via {bridge.name}",
+                f"({len(obj.WaypointList)} waypoints) " + _sent_how(bridge),
                 vehicle=obj.VehicleID,
             )
 

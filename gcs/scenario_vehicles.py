@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import vehicles
 from services.messages import cmasi
 from services.messages import vehicles as messages_vehicles
@@ -64,4 +66,8 @@ def sim_specs(scenario: Scenario) -> list[vehicles.VehicleSpec]:
         )
     if not specs:
         raise ScenarioVehicleError(f"{scenario.path}: the scenario has no AirVehicleConfiguration")
-    return specs
+    try:
+        sysids = vehicles.sysid_map(s.id for s in specs)
+    except ValueError as exc:
+        raise ScenarioVehicleError(f"{scenario.path}: {exc}") from None
+    return [replace(s, sysid=sysids[s.id]) for s in specs]

@@ -12,6 +12,7 @@ Public API:
                                    as plain numbers (alt_m MSL), mapped onto the default airframe
     to_toml(spec) -> str           write a spec as TOML (what load() reads back), for subprocesses
     sysid_for(vehicle_id) -> int   ID in 1..250 -> itself, else 1 + (ID - 1) mod 250
+    sysid_map(vehicle_ids) -> dict one scenario's sysids, all distinct (collisions moved on)
 
 A TOML file holds the VehicleSpec fields at top level and an optional [initial] table with the
 InitialState fields (lat_deg, lon_deg, alt_m MSL, heading_deg, airspeed_mps, ground_alt_m).
@@ -28,6 +29,7 @@ from vehicles.spec import (
     from_scenario_values,
     load,
     sysid_for,
+    sysid_map,
     to_toml,
 )
 
@@ -42,5 +44,6 @@ __all__ = [
     "from_scenario_values",
     "load",
     "sysid_for",
+    "sysid_map",
     "to_toml",
 ]

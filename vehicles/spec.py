@@ -4,6 +4,7 @@ scenario values. Stdlib only, so that sim/, gcs/ and tools/ can all share it."""
 from __future__ import annotations
 
 import tomllib
+from collections.abc import Iterable
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
 
@@ -67,6 +68,27 @@ def sysid_for(vehicle_id: int) -> int:
     if SYSID_MIN <= vehicle_id <= SYSID_MAX:
         return vehicle_id
     return SYSID_MIN + (vehicle_id - 1) % SYSID_MAX
+
+
+def sysid_map(vehicle_ids: Iterable[int]) -> dict[int, int]:
+    """The MAVLink sysid of every vehicle of one scenario, all distinct: an ID in 1..250 keeps
+    itself; any other gets sysid_for(ID), or where that is taken the next free sysid after it
+    (250 wraps to 1), taking the IDs in ascending order. So 1000 -> 250 and 2000 -> 1 (when
+    1 is free). The sims and the gcs both use this, so they agree without being told."""
+    ids = sorted(set(vehicle_ids))
+    taken = {i for i in ids if SYSID_MIN <= i <= SYSID_MAX}
+    out = {i: i for i in taken}
+    if len(ids) > SYSID_MAX:
+        raise ValueError(f"{len(ids)} vehicles: MAVLink has only {SYSID_MAX} vehicle sysids")
+    for vid in ids:
+        if vid in out:
+            continue
+        sysid = sysid_for(vid)
+        while sysid in taken:
+            sysid = SYSID_MIN + sysid % SYSID_MAX
+        taken.add(sysid)
+        out[vid] = sysid
+    return out
 
 
 _SPEC_FIELDS = {f.name for f in fields(VehicleSpec)} - {"initial"}

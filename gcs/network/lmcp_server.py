@@ -167,6 +167,7 @@ class LmcpServer:
         self._initial: list[bytes] | None = None
         self._ignored: set[str] = set()
         self._big: set[str] = set()
+        self._actions_said: set[tuple[int, str]] = set()  # (vehicle, actions) already reported
 
     # -- lifecycle ------------------------------------------------------------------------------
     async def start(self) -> None:
@@ -380,9 +381,11 @@ class LmcpServer:
             self.flight.take_mission(command, client)
         else:
             actions = ", ".join(a.LMCP_NAME for a in command.VehicleActionList if a is not None)
-            self.flight.event(
-                f"lmcp client {client}: VehicleActionCommand {command.CommandID} for vehicle "
-                f"{vid}: {actions or 'no actions'}",
-                vehicle=vid,
-            )
+            if (vid, actions) not in self._actions_said:  # a planner re-sends gimbal stares often
+                self._actions_said.add((vid, actions))
+                self.flight.event(
+                    f"lmcp client {client}: VehicleActionCommand {command.CommandID} for vehicle "
+                    f"{vid}: {actions or 'no actions'} (more of this kind: counted, not said)",
+                    vehicle=vid,
+                )
             self.flight.take_action(command, client)

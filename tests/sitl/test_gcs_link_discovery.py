@@ -175,10 +175,14 @@ def test_signing_on_a_link_the_bridge_cannot_carry_is_refused(url):
         Fleet([url], signing_key=bytes(32))
 
 
-def test_two_entity_ids_sharing_a_sysid_are_refused():
+def test_entity_ids_whose_sysids_collide_are_moved_to_free_ones():
     assert vehicles.sysid_for(251) == 1
-    with pytest.raises(ValueError, match="1 and 251 both map to MAVLink sysid 1"):
-        Fleet(entity_ids=[1, 251])
+    assert Fleet(entity_ids=[1, 251]).entity_of_sysid == {1: 1, 2: 251}
+    # OpenUxAS's 1000 and 2000 both reduce to 250: the second takes the next free one
+    assert vehicles.sysid_map([2000, 1000, 1]) == {1: 1, 1000: 250, 2000: 2}
+    assert sorted(vehicles.sysid_map(range(300, 550)).values()) == list(range(1, 251))
+    with pytest.raises(ValueError, match="251 vehicles"):
+        vehicles.sysid_map(range(1, 252))
 
 
 @pytest.mark.timeout(20)
