@@ -151,9 +151,9 @@ def cmd_sim(args: argparse.Namespace) -> int:
     if (args.scenario is None) == (not args.vehicle):
         raise CliError("give either a SCENARIO or --vehicle FILE…, not both or neither")
     if args.vehicle:
-        specs = [vehicles.load(f) for f in args.vehicle]
+        specs = [vehicles.spec.with_wind(vehicles.load(f), args.wind) for f in args.vehicle]
     else:
-        specs = sim_specs(load_and_warn(args.scenario))
+        specs = sim_specs(load_and_warn(args.scenario), args.wind)
     key = read_key_option(args.signing_key)
     return serve(specs, args.port, args.speedup, args.duration, prog="gcs sim", signing_key=key)
 
@@ -187,6 +187,29 @@ def _diagram_option(p: argparse.ArgumentParser) -> None:
         help="draw each AutomationResponse (zones, tasks, routes) as DIR/NNNN_AutomationDiagram_"
         "ID<request>.svg and .png (default when the cfg lists AutomationDiagramDataService: "
         "./AutomationDiagramDataService/)",
+    )
+
+
+def _wind_value(text: str) -> tuple[float, float]:
+    from vehicles.spec import parse_wind
+
+    try:
+        return parse_wind(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _wind_option(p: argparse.ArgumentParser) -> None:
+    """--wind on the commands that run our own simulated aircraft (not connect: a real
+    vehicle's weather is not ours to set)."""
+    p.add_argument(
+        "--wind",
+        metavar="FROM_DEG/SPEED_MPS",
+        type=_wind_value,
+        default=None,
+        help="steady wind on every simulated aircraft, from FROM_DEG degrees true at SPEED_MPS "
+        "(e.g. 270/10: from the west, blowing east); default: each vehicle's own (TOML "
+        "wind_from_deg, wind_speed_mps; calm)",
     )
 
 
@@ -265,6 +288,7 @@ def make_parser() -> argparse.ArgumentParser:
     f.add_argument(
         "--speedup", type=float, default=10.0, help="sim seconds per wall second (default 10)"
     )
+    _wind_option(f)
     f.set_defaults(func=_fly_cmd("run_fly"))
 
     s = sub.add_parser("sim", help="run only the simulated aircraft, for an external GCS")
@@ -296,6 +320,7 @@ def make_parser() -> argparse.ArgumentParser:
         help="stop after this many sim seconds (default: until Ctrl-C)",
     )
     _signing_option(p=s, what="the aircraft sign everything and obey only messages signed with it")
+    _wind_option(s)
     s.set_defaults(func=cmd_sim)
 
     c = sub.add_parser("connect", help="fly a scenario with external MAVLink vehicles")

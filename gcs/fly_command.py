@@ -111,11 +111,13 @@ def fly_scenario(
     signing_key: bytes | None = None,
     standing_s: float = 120.0,
     lmcp_server: str | None = None,
+    wind: tuple[float, float] | None = None,
 ) -> tuple[Station, bool]:
     """Fly a scenario: with simulated aircraft (``urls`` None) or against external vehicles;
     with ``signing_key`` every MAVLink message both ways is signed (the sims' too);
     ``standing_s``: how long a task that never completes must stay Active (gcs.task_progress);
-    ``lmcp_server`` "[HOST:]PORT": serve as AMASE does until the timeout (gcs.external_planner)."""
+    ``lmcp_server`` "[HOST:]PORT": serve as AMASE does until the timeout (gcs.external_planner);
+    ``wind`` (from_deg, speed_mps): the steady wind every simulated aircraft flies in."""
     from sim.runner import SimProcess
 
     station_class, extra = Station, {}
@@ -128,7 +130,7 @@ def fly_scenario(
     viz = _open_viz(rrd, spawn, serve)
     say = (lambda _text: None) if quiet else None
     try:
-        specs = sim_specs(scenario) if urls is None else []
+        specs = sim_specs(scenario, wind) if urls is None else []
         station = station_class(
             scenario,
             speedup=speedup,
@@ -186,6 +188,7 @@ def run_fly(args) -> int:
         signing_key=read_key_option(args.signing_key),  # before anything starts
         standing_s=args.standing,
         lmcp_server=args.lmcp_server,
+        wind=args.wind,
     )
     report_diagrams(diagrams)
     return report(station, ok, args.json)

@@ -8,6 +8,7 @@ import vehicles
 from services.messages import cmasi
 from services.messages import vehicles as messages_vehicles
 from services.scenario import Scenario
+from vehicles.spec import with_wind
 
 
 class ScenarioVehicleError(ValueError):
@@ -34,8 +35,11 @@ def flyable_ids(scenario: Scenario) -> list[int]:
     )
 
 
-def sim_specs(scenario: Scenario) -> list[vehicles.VehicleSpec]:
-    """One spec per air vehicle of the scenario, in configuration order, started from its state.
+def sim_specs(
+    scenario: Scenario, wind: tuple[float, float] | None = None
+) -> list[vehicles.VehicleSpec]:
+    """One spec per air vehicle of the scenario, in configuration order, started from its state;
+    ``wind`` (from_deg, speed_mps), the `--wind` option, blows on every one of them.
 
     Altitudes are taken as MSL over ground at 0 m (the scenarios carry no terrain)."""
     states = {s.ID: s for s in scenario.objects(cmasi.EntityState)}
@@ -70,4 +74,4 @@ def sim_specs(scenario: Scenario) -> list[vehicles.VehicleSpec]:
         sysids = vehicles.sysid_map(s.id for s in specs)
     except ValueError as exc:
         raise ScenarioVehicleError(f"{scenario.path}: {exc}") from None
-    return [replace(s, sysid=sysids[s.id]) for s in specs]
+    return [with_wind(replace(s, sysid=sysids[s.id]), wind) for s in specs]

@@ -10,6 +10,7 @@ import os
 from gcs.vehicle_link import LinkError, VehicleLink
 
 os.environ.setdefault("MAVLINK20", "1")
+from pymavlink.dialects.v20 import ardupilotmega  # noqa: E402
 from pymavlink.dialects.v20 import common as mav  # noqa: E402
 
 #: message id -> (the vehicle's own default interval in its seconds, the wall rate asked for).
@@ -28,6 +29,7 @@ PACED_STREAMS = {
     mav.MAVLINK_MSG_ID_FENCE_STATUS: (1.0, 4.0),
     mav.MAVLINK_MSG_ID_EXTENDED_SYS_STATE: (1.0, 4.0),  # mavsdk asks for it at 1 Hz
     mav.MAVLINK_MSG_ID_HOME_POSITION: (5.0, 1.0),
+    ardupilotmega.MAVLINK_MSG_ID_WIND: (1.0, 4.0),  # the sim sends it at 1 Hz, as ArduPilot
 }
 
 

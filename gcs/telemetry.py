@@ -95,6 +95,7 @@ class TelemetryAssembler:
         self.heartbeat_seen = False
         self._attitude: dict = {}
         self._hud: dict = {}
+        self._wind: dict = {}  # the last WIND (#168, ardupilotmega), if the vehicle sends it
         self._energy: float | None = None
         self._energy_history: deque[tuple[int, float]] = deque()
         self._mission_seq: int | None = None
@@ -135,6 +136,8 @@ class TelemetryAssembler:
             self._attitude = fields
         elif name == "VFR_HUD":
             self._hud = fields
+        elif name == "WIND":
+            self._wind = fields
         elif name == "HEARTBEAT":
             if component_id == MAV_COMP_ID_AUTOPILOT1:
                 self.autopilot = int(fields.get("autopilot", 0))
@@ -260,4 +263,7 @@ class TelemetryAssembler:
             Time=self.last_time_ms,
             Airspeed=float(self._hud.get("airspeed", groundspeed)),
             VerticalSpeed=-vd,
+            # WIND.direction and CMASI WindDirection both name where the wind comes from
+            WindSpeed=float(self._wind.get("speed", 0.0)),
+            WindDirection=float(self._wind.get("direction", 0.0)) % 360.0,
         )

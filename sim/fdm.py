@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import jsbsim
 
 from sim.geo import FT, KT
+from sim.wind import Wind, apply
 
 jsbsim.FGJSBBase().debug_lvl = 0
 
@@ -33,6 +34,9 @@ class FdmState:
     r: float = 0.0
     beta: float = 0.0  # sideslip, rad
     throttle: float = 0.0
+    wind_north: float = 0.0  # air velocity incl. turbulence, m/s NED (see sim.wind)
+    wind_east: float = 0.0
+    wind_down: float = 0.0
 
 
 class FlightModel:
@@ -80,7 +84,14 @@ class FlightModel:
             fdm["fcs/pitch-trim-cmd-norm"]
         )
         fdm["fcs/pitch-trim-cmd-norm"] = 0.0
+        self.wind = Wind()
         self.read()
+
+    def set_wind(self, wind: Wind) -> None:
+        """Steady wind and turbulence from now on (after the trim, which is in still air, so
+        the aircraft starts at its airspeed and the wind then carries it)."""
+        self.wind = wind
+        apply(self.fdm, wind)
 
     def command(self, aileron: float, elevator: float, rudder: float, throttle: float) -> None:
         """Set the normalised control inputs (-1..1, throttle 0..1)."""
@@ -116,6 +127,9 @@ class FlightModel:
         s.q = fdm["velocities/q-rad_sec"]
         s.r = fdm["velocities/r-rad_sec"]
         s.beta = fdm["aero/beta-rad"]
+        s.wind_north = fdm["atmosphere/total-wind-north-fps"] * FT
+        s.wind_east = fdm["atmosphere/total-wind-east-fps"] * FT
+        s.wind_down = fdm["atmosphere/total-wind-down-fps"] * FT
         return s
 
     @property

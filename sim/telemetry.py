@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
+from sim import wind
 from sim.link import mavlink
 
 if TYPE_CHECKING:
@@ -14,7 +15,7 @@ if TYPE_CHECKING:
 HEARTBEAT, SYS_STATUS, SYSTEM_TIME = 0, 1, 2
 ATTITUDE, GLOBAL_POSITION_INT, MISSION_CURRENT = 30, 33, 42
 VFR_HUD, BATTERY_STATUS, AUTOPILOT_VERSION = 74, 147, 148
-FENCE_STATUS, HOME_POSITION, EXTENDED_SYS_STATE = 162, 242, 245
+FENCE_STATUS, WIND, HOME_POSITION, EXTENDED_SYS_STATE = 162, 168, 242, 245
 PROTOCOL_VERSION = 300
 
 #: message id -> default interval in sim seconds (0 = off until requested).
@@ -28,6 +29,7 @@ DEFAULT_INTERVALS = {
     VFR_HUD: 0.5,
     BATTERY_STATUS: 1.0,
     FENCE_STATUS: 1.0,
+    WIND: 1.0,  # ArduPlane streams WIND in EXTRA3 (SRn_EXTRA3, 1 Hz by default)
     HOME_POSITION: 5.0,
     EXTENDED_SYS_STATE: 0.0,
     AUTOPILOT_VERSION: 0.0,
@@ -100,7 +102,9 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
             MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA, base, ap.mode, MAV_STATE_ACTIVE
         )
     if msg_id == GLOBAL_POSITION_INT:
-        course = math.degrees(math.atan2(s.v_east, s.v_north)) % 360.0
+        # hdg is the vehicle's heading (yaw), as MAVLink defines it and ArduPilot sends it; in
+        # wind it differs from the course over ground, which vx/vy carry.
+        heading = math.degrees(s.yaw) % 360.0
         return m.global_position_int_encode(
             t_ms,
             int(round(s.lat_deg * 1e7)),
@@ -110,7 +114,7 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
             int(round(s.v_north * 100)),
             int(round(s.v_east * 100)),
             int(round(s.v_down * 100)),
-            int(round(course * 100)) % 36000,
+            int(round(heading * 100)) % 36000,
         )
     if msg_id == ATTITUDE:
         yaw = (s.yaw + math.pi) % (2 * math.pi) - math.pi
@@ -196,6 +200,12 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
             f.breach_time_ms,
             0,
         )
+    if msg_id == WIND:
+        # ardupilotmega.xml: direction "that wind is coming from", speed "in ground plane";
+        # speed_z as ArduPilot fills it (the wind's NED down component). The sim knows the wind:
+        # it reports the steady wind, what an estimator converges to under the turbulence.
+        from_deg, speed = wind.from_velocity(*v.fdm.wind.air_velocity())
+        return m.wind_encode(from_deg, speed, 0.0)
     if msg_id == EXTENDED_SYS_STATE:
         return m.extended_sys_state_encode(0, 2)  # MAV_LANDED_STATE_IN_AIR
     if msg_id == AUTOPILOT_VERSION:

@@ -19,6 +19,7 @@ from sim.geo import LocalFrame, turn_radius
 from sim.link import Link
 from sim.mission_server import MissionServer
 from sim.params import default_params
+from sim.wind import Wind
 from vehicles import VehicleSpec
 
 JSBSIM_RATE_HZ = 60.0
@@ -59,6 +60,7 @@ class SimVehicle:
             rate_hz=rate_hz,
             ground_alt_m=init.ground_alt_m,
         )
+        self.fdm.set_wind(Wind(spec.wind_from_deg, spec.wind_speed_mps, spec.turbulence))
         self.divider = control_divider
         self.dt = self.fdm.dt * control_divider
         self.home_latlon = (init.lat_deg, init.lon_deg)

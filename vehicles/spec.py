@@ -3,6 +3,7 @@ scenario values. Stdlib only, so that sim/, gcs/ and tools/ can all share it."""
 
 from __future__ import annotations
 
+import math
 import tomllib
 from collections.abc import Iterable
 from dataclasses import dataclass, fields, replace
@@ -13,6 +14,12 @@ MODELS_DIR = PACKAGE_DIR / "models"
 
 #: MAVLink system ids a vehicle may use (255 and 245..254 are customary for ground stations).
 SYSID_MIN, SYSID_MAX = 1, 250
+
+#: Steady wind above this is refused: the default airframe cruises at 22 m/s, and a wind near
+#: its airspeed leaves it standing over the ground or blown backwards.
+MAX_WIND_MPS = 30.0
+#: Turbulence levels (MIL-F-8785C's names; sim.wind maps them onto JSBSim's milspec model).
+TURBULENCE_LEVELS = ("none", "light", "moderate", "severe")
 
 
 class VehicleError(ValueError):
@@ -54,12 +61,52 @@ class VehicleSpec:
     gimbal_max_azimuth_deg: float = 180.0
     battery_capacity_wh: float = 200.0
     energy_rate_pct_per_s: float = 3.0e-4 * 100.0  # UxAS EnergyRate is a fraction per second
+    wind_from_deg: float = 0.0  # steady wind: where it comes FROM, degrees true (270 = westerly)
+    wind_speed_mps: float = 0.0
+    turbulence: str = "none"  # one of TURBULENCE_LEVELS
     initial: InitialState | None = None
 
     @property
     def mavlink_sysid(self) -> int:
         """The MAVLink system id this vehicle uses."""
         return self.sysid if self.sysid else sysid_for(self.id)
+
+
+def wind_problems(from_deg: float, speed_mps: float, turbulence: str = "none") -> list[str]:
+    """What is wrong with these wind values (empty if nothing)."""
+    out = []
+    if not (math.isfinite(from_deg) and 0.0 <= from_deg <= 360.0):
+        out.append(f"wind direction {from_deg:g} outside 0..360 degrees")
+    if not (math.isfinite(speed_mps) and 0.0 <= speed_mps <= MAX_WIND_MPS):
+        out.append(f"wind speed {speed_mps:g} outside 0..{MAX_WIND_MPS:g} m/s")
+    if turbulence not in TURBULENCE_LEVELS:
+        out.append(f"turbulence {turbulence!r} is not one of {', '.join(TURBULENCE_LEVELS)}")
+    return out
+
+
+def parse_wind(text: str) -> tuple[float, float]:
+    """FROM_DEG/SPEED_MPS (e.g. "270/10": from the west at 10 m/s) -> (from_deg in [0, 360),
+    speed_mps); VehicleError with a one-line message if malformed or out of range."""
+    head, sep, tail = text.partition("/")
+    try:
+        if not sep:
+            raise ValueError
+        from_deg, speed = float(head), float(tail)
+    except ValueError:
+        raise VehicleError(
+            f"{text!r}: expected FROM_DEG/SPEED_MPS, e.g. 270/10 (from the west at 10 m/s)"
+        ) from None
+    bad = wind_problems(from_deg, speed)
+    if bad:
+        raise VehicleError(f"{text!r}: " + "; ".join(bad))
+    return from_deg % 360.0, speed
+
+
+def with_wind(spec: VehicleSpec, wind: tuple[float, float] | None) -> VehicleSpec:
+    """The spec with its steady wind replaced by (from_deg, speed_mps); None keeps its own."""
+    if wind is None:
+        return spec
+    return replace(spec, wind_from_deg=float(wind[0]), wind_speed_mps=float(wind[1]))
 
 
 def sysid_for(vehicle_id: int) -> int:
@@ -107,6 +154,7 @@ def _check(spec: VehicleSpec, where: str) -> VehicleSpec:
         )
     if not 0 < spec.max_bank_deg < 80:
         problems.append(f"max_bank_deg {spec.max_bank_deg} outside (0, 80)")
+    problems.extend(wind_problems(spec.wind_from_deg, spec.wind_speed_mps, spec.turbulence))
     if spec.initial is not None:
         i = spec.initial
         if not (-90 <= i.lat_deg <= 90 and -180 <= i.lon_deg <= 180):

@@ -99,12 +99,16 @@ def test_watcher_stays_near_the_moving_target_and_the_escort_ahead_of_it(mixed):
     # each escort re-plan sends the escort to a point 500 m ahead of the target along its course
     frame = station.scenario.context.frame
     heading, last, ahead = math.radians(45.0), None, []
+    cruising = False  # the target on its straight 45° cruise (not yet circling at the map edge)
     for line in out["bus"]:
         msg = line["msg"]
         if msg["LmcpType"] == "afrl.cmasi.AirVehicleState" and msg["ID"] == 10:
             last = frame.to_ne(msg["Location"]["Latitude"], msg["Location"]["Longitude"])
-        elif msg["LmcpType"] == "afrl.cmasi.MissionCommand" and line["from"].startswith(
-            "EscortTaskService"
+            cruising = abs((msg["Course"] - 45.0 + 180.0) % 360.0 - 180.0) < 10.0
+        elif (
+            msg["LmcpType"] == "afrl.cmasi.MissionCommand"
+            and line["from"].startswith("EscortTaskService")
+            and cruising
         ):
             end = msg["WaypointList"][-1]
             n, e = frame.to_ne(end["Latitude"], end["Longitude"])
