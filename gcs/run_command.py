@@ -167,7 +167,7 @@ async def _main(uxas: UxasRun, duration_s: float | None) -> None:
     stop = asyncio.Event()
     loop = asyncio.get_running_loop()
     for sig in (signal.SIGINT, signal.SIGTERM):
-        with contextlib.suppress(NotImplementedError, RuntimeError):
+        with contextlib.suppress(NotImplementedError, RuntimeError):  # asyncio: not on Windows
             loop.add_signal_handler(sig, stop.set)
     await uxas.run(duration_s, stop)
 

@@ -10,13 +10,12 @@ OpenUxAS files: a cfg plus MessagesToSend, exactly like the shared examples.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 from services.geometry.frame import LocalFrame
 from services.messages import cmasi, write_xml
-from tools.generated import sync
+from tools.generated import generator_main
 from tools.scenario_parts import air_vehicle
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -144,11 +143,7 @@ def render() -> dict[str, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", type=Path, default=OUT)
-    ap.add_argument("--check", action="store_true", help="exit 1 if the files are out of date")
-    args = ap.parse_args(argv)
-    return sync(render(), args.out, args.check, "gen_demo")
+    return generator_main(argv, __doc__, render, OUT, "gen_demo")
 
 
 if __name__ == "__main__":

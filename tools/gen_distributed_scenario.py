@@ -14,12 +14,11 @@ and AssignmentCoordination, and a TCP bridge client toward its vehicle's AMASE p
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 from services.messages import LmcpObject, cmasi, impact, uxtask, write_xml
-from tools.generated import sync
+from tools.generated import generator_main
 from tools.scenario_parts import PIPELINE
 from tools.task_scenario_world import aircraft, loc
 
@@ -167,11 +166,7 @@ def render() -> dict[str, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", type=Path, default=OUT)
-    ap.add_argument("--check", action="store_true", help="exit 1 if the files are out of date")
-    args = ap.parse_args(argv)
-    return sync(render(), args.out, args.check, "gen_distributed_scenario")
+    return generator_main(argv, __doc__, render, OUT, "gen_distributed_scenario")
 
 
 if __name__ == "__main__":

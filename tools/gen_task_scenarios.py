@@ -12,13 +12,12 @@ road map for the cordon, a radio tower for the relay.
 
 from __future__ import annotations
 
-import argparse
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
 from services.messages import LmcpObject, cmasi, impact, uxtask
-from tools.generated import sync
+from tools.generated import generator_main
 from tools.scenario_parts import Scenario
 from tools.scenario_parts import render as render_scenarios
 from tools.task_scenario_world import (
@@ -444,11 +443,7 @@ def render() -> dict[str, str]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--out", type=Path, default=OUT)
-    ap.add_argument("--check", action="store_true", help="exit 1 if the files are out of date")
-    args = ap.parse_args(argv)
-    return sync(render(), args.out, args.check, "gen_task_scenarios")
+    return generator_main(argv, __doc__, render, OUT, "gen_task_scenarios")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 
@@ -21,3 +23,14 @@ def sync(files: dict[str, str], out: Path, check: bool, prog: str) -> int:
         print(f"{prog}: out of date: " + ", ".join(stale), file=sys.stderr)
         return 1
     return 0
+
+
+def generator_main(
+    argv: list[str] | None, doc: str, render: Callable[[], dict[str, str]], out: Path, prog: str
+) -> int:
+    """The command line every scenario generator shares: ``[--out DIR] [--check]``."""
+    ap = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    ap.add_argument("--out", type=Path, default=out)
+    ap.add_argument("--check", action="store_true", help="exit 1 if the files are out of date")
+    args = ap.parse_args(argv)
+    return sync(render(), args.out, args.check, prog)

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import xml.etree.ElementTree as ET
+from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, ClassVar
 
@@ -65,7 +66,7 @@ def _message_types(element: ET.Element, tag: str, type_name: str) -> list[str]:
     return out
 
 
-class Bridge:
+class Bridge(ABC):
     """One cfg ``<Bridge>``. Subclasses set the class constants, read their own attributes after
     ``super().__init__``, and implement ``start``, ``stop`` and ``export``; each message they
     read off their network goes to :meth:`received`."""
@@ -109,16 +110,16 @@ class Bridge:
         return f"<{self.name} sid {self.network_id}>"
 
     # -- life cycle (subclasses) ------------------------------------------------------------
-    async def start(self) -> None:
+    async def start(self) -> None:  # noqa: B027 - a bridge with nothing to open needs none
         """Open sockets and start tasks; a BridgeError if the address cannot be used."""
 
     async def stop(self) -> None:
         """Close everything; idempotent."""
         self.stopped = True
 
+    @abstractmethod
     def export(self, wm: WireMessage) -> None:
         """Send one message out, without blocking (queue it if need be)."""
-        raise NotImplementedError(f"{self.TYPE_NAME} does not export")
 
     # -- what the node offers ---------------------------------------------------------------
     def wants(self, head: str, address: str, entity_id: int) -> bool:

@@ -22,9 +22,19 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from gcs.fly_command import fly_scenario  # noqa: E402
+from gcs.station import Station  # noqa: E402
 from services.scenario import load_scenario  # noqa: E402
 
 ASSIGN = ROOT.parent / "shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg.xml"
+
+
+def fly_assign(speedup: float, timeout_s: float, **options) -> tuple[Station, bool, float]:
+    """Fly 05 once, quietly, with more fly_scenario ``options``: (station, all done, wall s)."""
+    t0 = time.perf_counter()
+    station, ok = fly_scenario(
+        load_scenario(ASSIGN), speedup=speedup, timeout_s=timeout_s, quiet=True, **options
+    )
+    return station, ok, time.perf_counter() - t0
 
 
 def one(
@@ -32,15 +42,7 @@ def one(
 ) -> tuple[bool, float, float, list[int], float]:
     """Fly 05 once: (all tasks done, wall s, sim s, sorted telemetry latencies in ms, messages
     read per wall second per vehicle)."""
-    t0 = time.perf_counter()
-    station, ok = fly_scenario(
-        load_scenario(ASSIGN),
-        speedup=speedup,
-        timeout_s=timeout_s,
-        quiet=True,
-        signing_key=signing_key,
-    )
-    wall = time.perf_counter() - t0
+    station, ok, wall = fly_assign(speedup, timeout_s, signing_key=signing_key)
     sim_s = station.clock.now_ms() / 1000.0
     latency = sorted(x for rec in station.vehicles.values() for x in rec.latency_ms[10:])
     links = list(station.fleet.vehicles.values()) if station.fleet else []

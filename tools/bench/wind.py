@@ -19,17 +19,14 @@ import argparse
 import math
 import statistics
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
-from gcs.fly_command import fly_scenario  # noqa: E402
-from services.scenario import load_scenario  # noqa: E402
+from tools.bench.fly import fly_assign  # noqa: E402
 
-ASSIGN = ROOT.parent / "shared/scenarios/openuxas/05_AssignTasks/AssignTasks_cfg.xml"
 #: The straight part of a leg starts this far along it: a 180-degree turn at the 20-degree bank
 #: limit has a radius of ~135 m in calm air and ~290 m flying downwind in 10 m/s (radius goes
 #: with ground speed squared), and L1 then captures the line within about one L1 distance.
@@ -109,15 +106,7 @@ def station_errors(station) -> list[float]:
 
 def one(speed: float, from_deg: float, speedup: float, timeout_s: float) -> WindRun:
     """Fly 05 once in a steady wind from from_deg at speed m/s."""
-    t0 = time.perf_counter()
-    station, ok = fly_scenario(
-        load_scenario(ASSIGN),
-        speedup=speedup,
-        timeout_s=timeout_s,
-        quiet=True,
-        wind=(from_deg, speed),
-    )
-    wall = time.perf_counter() - t0
+    station, ok, wall = fly_assign(speedup, timeout_s, wind=(from_deg, speed))
     errors = station_errors(station)
     done = station.progress.completed
     last = max(done.values()) / 1000.0 if ok and done else math.nan
