@@ -20,6 +20,8 @@ SYSID_MIN, SYSID_MAX = 1, 250
 MAX_WIND_MPS = 30.0
 #: Turbulence levels (MIL-F-8785C's names; sim.wind maps them onto JSBSim's milspec model).
 TURBULENCE_LEVELS = ("none", "light", "moderate", "severe")
+#: The autopilots a simulated aircraft can behave as (sim.dialects has one module each).
+AUTOPILOTS = ("ardupilot", "px4")
 
 
 class VehicleError(ValueError):
@@ -64,6 +66,9 @@ class VehicleSpec:
     wind_from_deg: float = 0.0  # steady wind: where it comes FROM, degrees true (270 = westerly)
     wind_speed_mps: float = 0.0
     turbulence: str = "none"  # one of TURBULENCE_LEVELS
+    autopilot: str = "ardupilot"  # one of AUTOPILOTS: whose MAVLink conventions the sim keeps
+    on_ground: bool = False  # True: starts stopped on the runway at [initial], disarmed
+    low_energy_pct: float = 20.0  # energy left (percent) at which the low-energy failsafe acts
     initial: InitialState | None = None
 
     @property
@@ -155,6 +160,10 @@ def _check(spec: VehicleSpec, where: str) -> VehicleSpec:
     if not 0 < spec.max_bank_deg < 80:
         problems.append(f"max_bank_deg {spec.max_bank_deg} outside (0, 80)")
     problems.extend(wind_problems(spec.wind_from_deg, spec.wind_speed_mps, spec.turbulence))
+    if spec.autopilot not in AUTOPILOTS:
+        problems.append(f"autopilot {spec.autopilot!r} is not one of {', '.join(AUTOPILOTS)}")
+    if not (math.isfinite(spec.low_energy_pct) and 0.0 <= spec.low_energy_pct < 100.0):
+        problems.append(f"low_energy_pct {spec.low_energy_pct:g} outside 0..100")
     if spec.initial is not None:
         i = spec.initial
         if not (-90 <= i.lat_deg <= 90 and -180 <= i.lon_deg <= 180):
@@ -200,8 +209,8 @@ def _coerce(spec: VehicleSpec) -> VehicleSpec:
         if f.name == "initial":
             continue
         kind = (
-            {"int": int, "str": str, "float": float}[f.type]
-            if f.type in ("int", "str", "float")
+            {"int": int, "str": str, "float": float, "bool": bool}[f.type]
+            if f.type in ("int", "str", "float", "bool")
             else None
         )
         if kind is None:
@@ -210,6 +219,8 @@ def _coerce(spec: VehicleSpec) -> VehicleSpec:
             raise ValueError(f"{f.name} must be an integer, not {value!r}")
         if kind is float and (isinstance(value, bool) or not isinstance(value, int | float)):
             raise ValueError(f"{f.name} must be a number, not {value!r}")
+        if kind is bool and not isinstance(value, bool):
+            raise ValueError(f"{f.name} must be true or false, not {value!r}")
         if kind is str and not isinstance(value, str):
             raise ValueError(f"{f.name} must be a string, not {value!r}")
         changes[f.name] = kind(value)
@@ -254,6 +265,8 @@ def to_toml(spec: VehicleSpec) -> str:
 
 
 def _toml_value(value: object) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
     if isinstance(value, str):
         return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
     if isinstance(value, float):
