@@ -7,6 +7,13 @@ import json
 import sys
 from pathlib import Path
 
+from gcs.cli_options import (
+    autopilot_option,
+    diagram_option,
+    flight_options,
+    signing_option,
+    wind_option,
+)
 from gcs.plan_record import PlanRecord
 from services.bus import Bus
 from services.messages import LmcpError
@@ -154,6 +161,8 @@ def cmd_sim(args: argparse.Namespace) -> int:
         specs = [vehicles.spec.with_wind(vehicles.load(f), args.wind) for f in args.vehicle]
     else:
         specs = sim_specs(load_and_warn(args.scenario), args.wind)
+    if args.autopilot is not None:
+        specs = [vehicles.spec.replace(s, autopilot=args.autopilot) for s in specs]
     key = read_key_option(args.signing_key)
     return serve(specs, args.port, args.speedup, args.duration, prog="gcs sim", signing_key=key)
 
@@ -171,84 +180,6 @@ def _fly_cmd(name: str):
     return run
 
 
-def _signing_option(p: argparse.ArgumentParser, what: str) -> None:
-    p.add_argument(
-        "--signing-key",
-        metavar="FILE",
-        help=f"MAVLink 2 signing: {what} (FILE: 64 hex digits, or a passphrase hashed with "
-        "SHA-256 as MAVProxy's `signing setup` and QGroundControl do)",
-    )
-
-
-def _diagram_option(p: argparse.ArgumentParser) -> None:
-    p.add_argument(
-        "--diagram-dir",
-        metavar="DIR",
-        help="draw each AutomationResponse (zones, tasks, routes) as DIR/NNNN_AutomationDiagram_"
-        "ID<request>.svg and .png (default when the cfg lists AutomationDiagramDataService: "
-        "./AutomationDiagramDataService/)",
-    )
-
-
-def _wind_value(text: str) -> tuple[float, float]:
-    from vehicles.spec import parse_wind
-
-    try:
-        return parse_wind(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
-
-
-def _wind_option(p: argparse.ArgumentParser) -> None:
-    """--wind on the commands that run our own simulated aircraft (not connect: a real
-    vehicle's weather is not ours to set)."""
-    p.add_argument(
-        "--wind",
-        metavar="FROM_DEG/SPEED_MPS",
-        type=_wind_value,
-        default=None,
-        help="steady wind on every simulated aircraft, from FROM_DEG degrees true at SPEED_MPS "
-        "(e.g. 270/10: from the west, blowing east); default: each vehicle's own (TOML "
-        "wind_from_deg, wind_speed_mps; calm)",
-    )
-
-
-def _flight_options(p: argparse.ArgumentParser) -> None:
-    _diagram_option(p)
-    p.add_argument("--json", action="store_true", help="print the flight JSON on stdout")
-    p.add_argument("--log", metavar="FILE", help="write the bus log (one JSON line per message)")
-    p.add_argument("--rrd", metavar="FILE", help="save a Rerun recording of the flight")
-    p.add_argument(
-        "--serve",
-        action="store_true",
-        help="serve the recording to a Rerun viewer (gRPC on 127.0.0.1:9876)",
-    )
-    p.add_argument(
-        "--timeout",
-        type=float,
-        default=900.0,
-        help="give up after this many wall seconds (default 900; with --lmcp-server: serve "
-        "this long from the flight's start, the normal end)",
-    )
-    p.add_argument(
-        "--lmcp-server",
-        metavar="[HOST:]PORT",
-        help="be AMASE's TCP server for LMCP peers (OpenUxAS's TcpBridge…): serve the vehicles' "
-        "configurations, the zones and tasks, SessionStatus and AirVehicleStates at 2 Hz; fly "
-        "the MissionCommands, VehicleActionCommands and AutomationResponses they send "
-        "(HOST default 127.0.0.1); the flight then runs until --timeout or Ctrl-C",
-    )
-    p.add_argument(
-        "--standing",
-        type=float,
-        default=120.0,
-        metavar="S",
-        help="a task that never completes (Watch, Escort, …) counts as done once Active for "
-        "S scenario seconds (default 120)",
-    )
-    _signing_option(p, "sign every message sent and ignore vehicles' messages not signed with it")
-
-
 def make_parser() -> argparse.ArgumentParser:
     ap = _Parser(prog="gcs", description="MAVLink ground-control mission planner (UxAS services)")
     sub = ap.add_subparsers(dest="command", required=True, parser_class=_Parser)
@@ -259,7 +190,7 @@ def make_parser() -> argparse.ArgumentParser:
     p.add_argument("--log", metavar="FILE", help="write the bus log (one JSON line per message)")
     p.add_argument("--rrd", metavar="FILE", help="write a Rerun recording of the plan")
     p.add_argument("--plan-dir", metavar="DIR", help="write one QGroundControl .plan per vehicle")
-    _diagram_option(p)
+    diagram_option(p)
     p.set_defaults(func=cmd_plan)
 
     r = sub.add_parser("replay", help="feed a bus log back through the services")
@@ -284,11 +215,12 @@ def make_parser() -> argparse.ArgumentParser:
 
     f = sub.add_parser("fly", help="plan and fly a scenario with simulated aircraft")
     f.add_argument("scenario")
-    _flight_options(f)
+    flight_options(f)
     f.add_argument(
         "--speedup", type=float, default=10.0, help="sim seconds per wall second (default 10)"
     )
-    _wind_option(f)
+    wind_option(f)
+    autopilot_option(f)
     f.set_defaults(func=_fly_cmd("run_fly"))
 
     s = sub.add_parser("sim", help="run only the simulated aircraft, for an external GCS")
@@ -319,8 +251,9 @@ def make_parser() -> argparse.ArgumentParser:
         default=None,
         help="stop after this many sim seconds (default: until Ctrl-C)",
     )
-    _signing_option(p=s, what="the aircraft sign everything and obey only messages signed with it")
-    _wind_option(s)
+    signing_option(p=s, what="the aircraft sign everything and obey only messages signed with it")
+    wind_option(s)
+    autopilot_option(s)
     s.set_defaults(func=cmd_sim)
 
     c = sub.add_parser("connect", help="fly a scenario with external MAVLink vehicles")
@@ -330,7 +263,7 @@ def make_parser() -> argparse.ArgumentParser:
         metavar="URL… SCENARIO",
         help="MAVLink URLs (udpin://HOST:PORT, udpout://…, tcpout://…) then the scenario",
     )
-    _flight_options(c)
+    flight_options(c)
     c.set_defaults(func=_fly_cmd("run_connect"))
 
     r = sub.add_parser("run", help="run a cfg as a UxAS node: its services and its <Bridge>s")

@@ -1,5 +1,6 @@
-"""What a flight leaves behind: per vehicle its track and uploads, the events the gcs reported
-(▶ flight JSON "Events"), and how close a track came to the keep-out zones."""
+"""What a flight leaves behind: per vehicle its track, uploads, autopilot and flight mode (in the
+autopilot's own words), the events the gcs reported (▶ flight JSON "Events"), and how close a
+track came to the keep-out zones."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
+from gcs.autopilot_dialect import reads_as_px4
 from gcs.vehicle_link import UploadReport
 from services.messages import cmasi
 
@@ -22,6 +24,12 @@ class VehicleRecord:
     track: list[tuple[int, float, float, float]] = field(default_factory=list)
     uploads: list[UploadReport] = field(default_factory=list)
     latency_ms: list[int] = field(default_factory=list)
+    autopilot: str = ""  # "ArduPilot", "PX4"... from its HEARTBEAT ("" before one)
+    mode: str = ""  # its last flight mode, as the autopilot names it
+
+    def dialect_json(self) -> dict:
+        """The flight JSON's per-vehicle "Autopilot" and "Mode" (additive keys)."""
+        return {"Autopilot": self.autopilot, "Mode": self.mode}
 
     @property
     def items_uploaded(self) -> int:
@@ -51,6 +59,35 @@ class EventLog:
             self.viz.set_time(t)
             self.viz.event(text, VIZ_LEVEL.get(level, level))
         self.say(f"[{t / 1000:8.1f} s] {text}")
+
+
+def note_mode(rec: VehicleRecord, link, event: Callable[..., None]) -> None:
+    """Keep the vehicle's autopilot and mode name from its link's last HEARTBEAT in ``rec`` and
+    report each change of mode as an event (the first names the autopilot, and says when its
+    modes are read with PX4's numbering because the gcs has no table of its own for it)."""
+    assembler = getattr(link, "assembler", None)
+    if assembler is None or not getattr(assembler, "heartbeat_seen", False):
+        return
+    mode = assembler.mode_name
+    if mode == rec.mode:
+        return
+    vid = rec.entity_id
+    if not rec.autopilot:
+        rec.autopilot = assembler.autopilot_name
+        note = ", modes read as PX4's" if reads_as_px4(assembler.autopilot) else ""
+        event(f"vehicle {vid}: autopilot {rec.autopilot}{note}, mode {mode}", vehicle=vid)
+    else:
+        event(f"vehicle {vid}: mode {rec.mode} -> {mode}", vehicle=vid)
+    rec.mode = mode
+
+
+def report_differences(report: UploadReport, event: Callable[..., None]) -> None:
+    """A mission downloaded back (--verify-upload) that differs from what went up: one WARNING
+    event per differing item, so the operator sees what the vehicle will actually fly."""
+    vid = report.entity_id
+    for d in report.differences:
+        event(f"mission {report.command_id} on vehicle {vid} reads back otherwise: {d}",
+              "WARNING", vid)  # fmt: skip
 
 
 def min_clearance_m(track, keep_out: list[cmasi.KeepOutZone], frame) -> float:

@@ -37,6 +37,8 @@ def flight_json(station: Station) -> dict:
             "WaypointsReached": _waypoints_reached(station, vid),
             "Uploads": len(rec.uploads),
             "Replacements": rec.replacements,
+            **rec.dialect_json(),
+            **station.ends.json_of(vid),  # "End", "Landed" (gcs.flight_end)
             "Track": [[t, lat, lon, alt] for t, lat, lon, alt in rec.track],
         }
         for vid, rec in sorted(station.vehicles.items())
@@ -112,12 +114,19 @@ def fly_scenario(
     standing_s: float = 120.0,
     lmcp_server: str | None = None,
     wind: tuple[float, float] | None = None,
+    end: str = "loiter",
+    autopilot: str | None = None,
+    verify_upload: bool = False,
 ) -> tuple[Station, bool]:
     """Fly a scenario: with simulated aircraft (``urls`` None) or against external vehicles;
     with ``signing_key`` every MAVLink message both ways is signed (the sims' too);
     ``standing_s``: how long a task that never completes must stay Active (gcs.task_progress);
     ``lmcp_server`` "[HOST:]PORT": serve as AMASE does until the timeout (gcs.external_planner);
-    ``wind`` (from_deg, speed_mps): the steady wind every simulated aircraft flies in."""
+    ``wind`` (from_deg, speed_mps): the steady wind every simulated aircraft flies in;
+    ``end`` loiter|rtl|land: what each vehicle does once its plan is flown (gcs.flight_end);
+    ``autopilot`` ardupilot|px4: every simulated aircraft keeps that autopilot's conventions
+    (None: each vehicle's own, sim.dialects); ``verify_upload``: download each mission back and
+    warn of any item that differs (gcs.vehicle_link.VehicleLink.verify)."""
     from sim.runner import SimProcess
 
     station_class, extra = Station, {}
@@ -131,6 +140,10 @@ def fly_scenario(
     say = (lambda _text: None) if quiet else None
     try:
         specs = sim_specs(scenario, wind) if urls is None else []
+        if autopilot is not None:
+            from dataclasses import replace
+
+            specs = [replace(s, autopilot=autopilot) for s in specs]
         station = station_class(
             scenario,
             speedup=speedup,
@@ -139,15 +152,23 @@ def fly_scenario(
             say=say,
             standing_s=standing_s,
             vehicle_ids=[s.id for s in specs] if urls is None else None,
+            end=end,
+            ground_ids=[s.id for s in specs if s.on_ground] if urls is None else None,
             **extra,
         )
         if urls is not None:
-            ok = asyncio.run(station.fly(urls, timeout_s, signing_key=signing_key))
+            ok = asyncio.run(
+                station.fly(urls, timeout_s, signing_key=signing_key, verify_uploads=verify_upload)
+            )
         else:
             port = free_udp_port()
             url = f"udpin://127.0.0.1:{port}"
             with SimProcess(specs, gcs_port=port, speedup=speedup, signing_key=signing_key):
-                ok = asyncio.run(station.fly([url], timeout_s, signing_key=signing_key))
+                ok = asyncio.run(
+                    station.fly(
+                        [url], timeout_s, signing_key=signing_key, verify_uploads=verify_upload
+                    )
+                )
     finally:
         if log is not None:
             log.close()
@@ -189,6 +210,9 @@ def run_fly(args) -> int:
         standing_s=args.standing,
         lmcp_server=args.lmcp_server,
         wind=args.wind,
+        end=args.end,
+        autopilot=getattr(args, "autopilot", None),
+        verify_upload=args.verify_upload,
     )
     report_diagrams(diagrams)
     return report(station, ok, args.json)
@@ -213,6 +237,8 @@ def run_connect(args) -> int:
         signing_key=read_key_option(args.signing_key),  # before anything starts
         standing_s=args.standing,
         lmcp_server=args.lmcp_server,
+        end=args.end,
+        verify_upload=args.verify_upload,
     )
     report_diagrams(diagrams)
     return report(station, ok, args.json)

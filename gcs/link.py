@@ -8,13 +8,15 @@ mavsdk.asyncio wrappers do that), so ``on_state`` and ``on_event`` are called on
 
 Public API:
     Fleet(urls=("udpin://127.0.0.1:14550",), *, entity_ids=(), on_state=None, on_event=None,
-          lost_after_s=3.0, signing_key=None, message_timeout_s=None)
+          lost_after_s=3.0, signing_key=None, message_timeout_s=None, verify_uploads=False)
                                                  ValueError on a malformed URL / sysid clash
                                                  signing_key (32 bytes): MAVLink 2 signing on
                                                  every link (gcs.signing_bridge; UDP only)
                                                  message_timeout_s: mavsdk's wait before it
                                                  resends a mission item or command (its own
                                                  default 0.5 s; shorter on loopback)
+                                                 verify_uploads: download every mission back
+                                                 and compare (UploadReport.differences)
         await start() / close(), or ``async with``   LinkError if a URL cannot be opened
         await wait_for(entity_ids=None, timeout_s=10) -> list[VehicleLink]
                                                  LinkError naming the vehicles that never answered
@@ -26,6 +28,9 @@ Public API:
     VehicleLink: .entity_id .sysid .lost .last_state .mission (MissionMap) .progress
         (MissionProgress: current, total, reached seqs, waypoints_reached Numbers, finished)
         .uploads [UploadReport]; await fly(MissionMap, fence), start(), command_long(cmd, *params)
+        .assembler.autopilot / .mode_name / .autopilot_name (gcs.autopilot_dialect);
+        for_autopilot(MissionMap) -> MissionMap (ArduPilot: home at item 0, plan from 1);
+        await download() -> [MissionItem], verify(MissionMap=last) -> [difference lines]
     UploadReport(entity_id, sysid, command_id, items, fence_items, seconds, replaced, dropped)
     LinkEvent(kind "found"|"lost"|"recovered", entity_id, sysid, silent_s)
     link_status(LinkEvent) -> cmasi.ServiceStatus (Warning when lost, else Information)
@@ -142,6 +147,7 @@ class Fleet:
         lost_after_s: float = 3.0,
         signing_key: bytes | None = None,
         message_timeout_s: float | None = None,
+        verify_uploads: bool = False,
     ) -> None:
         if not urls:
             raise ValueError("Fleet needs at least one MAVLink URL")
@@ -159,6 +165,7 @@ class Fleet:
         self.on_state = on_state
         self.on_event = on_event
         self.lost_after_s = lost_after_s
+        self.verify_uploads = verify_uploads  # each vehicle downloads its missions back
         self.vehicles: dict[int, VehicleLink] = {}  # by entity ID
         self.events: list[LinkEvent] = []
         self.started_at = 0.0
@@ -306,6 +313,7 @@ class Fleet:
             if eid in self.vehicles or not await system.has_autopilot():
                 continue
             link = VehicleLink(system, sysid, eid)
+            link.verify_uploads = self.verify_uploads
             self.vehicles[eid] = link
             self.found_after[eid] = time.monotonic() - self.started_at
             link.start_pump(self.on_state, self._recovered)

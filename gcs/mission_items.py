@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import math
 import os
-from dataclasses import dataclass, field
+import struct
+from dataclasses import dataclass, field, replace
 
 os.environ.setdefault("MAVLINK20", "1")
 from pymavlink.dialects.v20 import common as mav  # noqa: E402
@@ -17,6 +18,9 @@ from services.geometry.frame import LocalFrame  # noqa: E402
 from services.geometry.zones import boundary_polygon, grow  # noqa: E402
 from services.messages import cmasi  # noqa: E402
 
+# What every mission-capable autopilot flies; a vehicle refusing the rest (gimbal, ROI, camera)
+# still gets the route.
+CORE_COMMANDS = frozenset({16, 17, 18, 19, 20, 21, 22, 177, 178, 189})
 FRAME_FOR_ALTITUDE = {
     cmasi.AltitudeType.AGL: mav.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
     cmasi.AltitudeType.MSL: mav.MAV_FRAME_GLOBAL_INT,
@@ -52,7 +56,8 @@ class MissionItem:
 
 @dataclass
 class MissionMap:
-    """Items to upload, and what each item seq means in the MissionCommand."""
+    """Items to upload, and what each item seq means in the MissionCommand: the one place that
+    knows seq → waypoint Number (and so AssociatedTasks), home item or not."""
 
     vehicle_id: int
     command_id: int
@@ -60,9 +65,80 @@ class MissionMap:
     waypoint_of_seq: dict[int, int] = field(default_factory=dict)
     tasks_of_waypoint: dict[int, list[int]] = field(default_factory=dict)
     untranslated: list[str] = field(default_factory=list)
+    home: bool = False  # items[0] is the vehicle's home (ArduPilot), not a plan item
+
+    @property
+    def first_seq(self) -> int:
+        """The seq of the first item the vehicle flies (1 after a home item, else 0)."""
+        return 1 if self.home else 0
 
     def tasks_at(self, seq: int) -> list[int]:
+        if self.home and seq == 0:
+            return []  # home is never a task leg
         return self.tasks_of_waypoint.get(self.waypoint_of_seq.get(seq, -1), [])
+
+    def with_home(self, home: MissionItem) -> MissionMap:
+        """This mission with ``home`` at seq 0 and every plan item one seq on, as ArduPilot keeps
+        it (item 0 is home, overwritten on upload, never flown; AUTO starts at 1:
+        ardupilot.org/plane/docs/common-mavlink-mission-command-messages-mav_cmd.html). Seq 0
+        maps to the first plan item's waypoint, so MISSION_CURRENT 0 before the start shows
+        the waypoint the vehicle is about to fly to (with no tasks)."""
+        if self.home:
+            raise ValueError(f"mission {self.command_id} already has a home item")
+        items = [replace(home, seq=0, current=0)]
+        items += [replace(i, seq=i.seq + 1, current=int(i.seq == 0)) for i in self.items]
+        of_seq = {seq + 1: number for seq, number in self.waypoint_of_seq.items()}
+        if self.items:
+            of_seq[0] = self.waypoint_of_seq[self.items[0].seq]
+        return replace(self, items=items, waypoint_of_seq=of_seq, home=True)
+
+    @property
+    def plan_items(self) -> list[MissionItem]:
+        """The items that come from the MissionCommand (without the home item)."""
+        return self.items[self.first_seq :]
+
+
+def home_item(lat_e7: int, lon_e7: int, alt_msl_m: float) -> MissionItem:
+    """ArduPilot's mission item 0: NAV_WAYPOINT at home, absolute (MSL) altitude in
+    MAV_FRAME_GLOBAL_INT, as ArduPilot writes it back on download."""
+    return MissionItem(
+        0, mav.MAV_CMD_NAV_WAYPOINT, mav.MAV_FRAME_GLOBAL_INT, x=lat_e7, y=lon_e7, z=alt_msl_m
+    )
+
+
+def _f32(value: float) -> float:
+    return struct.unpack("<f", struct.pack("<f", float(value)))[0]
+
+
+def _same(a: float, b: float) -> bool:
+    """Equal as MAVLink carries them (float32), NaN equal to NaN."""
+    fa, fb = _f32(a), _f32(b)
+    return (math.isnan(fa) and math.isnan(fb)) or fa == fb
+
+
+def mission_differences(uploaded: MissionMap, downloaded: list[MissionItem]) -> list[str]:
+    """What a mission downloaded back from the vehicle has that differs from what was uploaded,
+    item by item (command, frame, params 1-4, x, y, z), one line each; [] when the same. A home
+    item (ArduPilot's item 0) is left out of the comparison: the vehicle overwrites it."""
+    out: list[str] = []
+    if len(downloaded) != len(uploaded.items):
+        out.append(f"{len(downloaded)} items on the vehicle, {len(uploaded.items)} uploaded")
+    for up, down in zip(uploaded.items, downloaded, strict=False):
+        if uploaded.home and up.seq == 0:
+            continue
+        diffs = [
+            f"{name} {getattr(down, name)!r} (uploaded {getattr(up, name)!r})"
+            for name in ("command", "frame", "x", "y")
+            if getattr(up, name) != getattr(down, name)
+        ]
+        diffs += [
+            f"{name} {getattr(down, name)!r} (uploaded {getattr(up, name)!r})"
+            for name in ("param1", "param2", "param3", "param4", "z")
+            if not _same(getattr(up, name), getattr(down, name))
+        ]
+        if diffs:
+            out.append(f"item {up.seq}: " + ", ".join(diffs))
+    return out
 
 
 def flight_order(cmd: cmasi.MissionCommand) -> list[cmasi.Waypoint]:
@@ -176,6 +252,24 @@ def _action(out: MissionMap, add, number: int, action: cmasi.VehicleAction, w) -
         )
     else:
         out.untranslated.append(type(action).__name__)
+
+
+def route_only(mission: MissionMap) -> tuple[MissionMap, list[int]]:
+    """The mission without its payload items (anything outside CORE_COMMANDS), renumbered, with
+    the seq map kept (a home item, a NAV_WAYPOINT, stays at 0); and the commands left out.
+    mission_items() emits no DO_JUMP, so no jump target needs renumbering."""
+    out = MissionMap(mission.vehicle_id, mission.command_id, home=mission.home)
+    out.tasks_of_waypoint = dict(mission.tasks_of_waypoint)
+    out.untranslated = list(mission.untranslated)
+    dropped: list[int] = []
+    for item in mission.items:
+        if item.command not in CORE_COMMANDS:
+            dropped.append(item.command)
+            continue
+        seq = len(out.items)
+        out.items.append(replace(item, seq=seq, current=int(seq == out.first_seq)))
+        out.waypoint_of_seq[seq] = mission.waypoint_of_seq[item.seq]
+    return out, dropped
 
 
 def fence_items(

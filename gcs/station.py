@@ -11,13 +11,13 @@ VehicleActionCommands become MAVLink commands (gcs.vehicle_commands).
 from __future__ import annotations
 
 import asyncio
-import copy
 import itertools
 import sys
 import time
 from collections.abc import Callable
 
-from gcs.flight_record import EventLog, VehicleRecord
+from gcs.flight_end import FlightEnd
+from gcs.flight_record import EventLog, VehicleRecord, note_mode, report_differences
 from gcs.flight_record import min_clearance_m as min_clearance_m  # where the tests find it
 from gcs.link import Fleet, LinkError, LinkEvent, link_status
 from gcs.mission_items import fence_items
@@ -28,6 +28,7 @@ from gcs.stream_pacing import pace_streams
 from gcs.targets import cruise_commands
 from gcs.task_progress import Progress
 from gcs.vehicle_commands import VehicleCommands
+from gcs.vehicle_restart import RestartTracker
 from services.bus import BROADCAST, Bus, Envelope
 from services.clock import WallClock
 from services.messages import cmasi, uxtask
@@ -59,6 +60,8 @@ class Station:
         say: Callable[[str], None] | None = None,
         standing_s: float = 120.0,
         vehicle_ids: list[int] | None = None,
+        end: str = "loiter",
+        ground_ids: list[int] | None = None,
     ):
         """``standing_s``: scenario seconds a task that never completes by design (Watch,
         Escort…) must stay Active to count as done; ``vehicle_ids``: the vehicles to expect on
@@ -88,14 +91,13 @@ class Station:
         self._uploading: dict[int, asyncio.Task] = {}
         self._samples = 0
         self._flying: dict[int, cmasi.MissionCommand] = {}  # the command each vehicle flies
-        self._last_wp: dict[int, int] = {}  # the last CurrentWaypoint each vehicle reported
-        self._time_offset: dict[int, int] = {}  # ms added to a restarted vehicle's clock
-        self._last_time: dict[int, int] = {}
-        self.resumed: list[tuple[int, int, int]] = []  # (vehicle, CommandID, from waypoint)
+        self._restarts = RestartTracker()  # a vehicle restarted mid-flight (gcs.vehicle_restart)
+        self.resumed = self._restarts.resumed  # (vehicle, CommandID, from waypoint)
         self._next_command = itertools.count(GCS_COMMAND_IDS).__next__
         self.commands = VehicleCommands(
             scenario.context.frame, self._link_of, self._queue, self._event, self._next_command
         )
+        self.ends = FlightEnd.for_station(self, end, ground_ids)  # take-offs, --end
         self.bus.observers.append(self._see)
         if viz is not None:
             frame = scenario.context.frame
@@ -185,6 +187,8 @@ class Station:
         return None
 
     def _queue(self, cmd: cmasi.MissionCommand) -> None:
+        if self.ends.holds(cmd.VehicleID):
+            return  # its end of flight has begun (gcs.flight_end)
         self._pending[cmd.VehicleID] = cmd  # the latest command for a vehicle wins
         task = self._uploading.get(cmd.VehicleID)
         if task is None or task.done():
@@ -201,7 +205,7 @@ class Station:
                 keep_in, keep_out = self.world.zones_for(region, vid)
                 fence = fence_items(keep_in, keep_out, self.scenario.context.frame)
             try:
-                report = await self.fleet.fly(cmd, fence or None)
+                report = await self.ends.fly(self.fleet, cmd, fence or None)
             except (LinkError, ValueError) as exc:
                 self.errors.append(str(exc))
                 self._event(f"upload to vehicle {vid} failed: {exc}", "ERROR", vid)
@@ -216,50 +220,37 @@ class Station:
                 + f" in {report.seconds * 1000:.0f} ms",
                 vehicle=vid,
             )
+            report_differences(report, self._event)  # --verify-upload (gcs.flight_record)
+            if report.held:
+                self._event(
+                    f"vehicle {vid} is in {report.held}, its autopilot's own decision (a "
+                    f"failsafe?): mission {cmd.CommandID} uploaded but not started",
+                    "WARNING",
+                    vid,
+                )
 
     # -- the MAVLink side -------------------------------------------------------------------
-    def _vehicle_time(self, state: cmasi.AirVehicleState) -> None:
-        """A restarted vehicle's clock starts again at 0: keep its states' Time going on from
-        where they were (the tasks compare the times of a vehicle's states)."""
-        vid = state.ID
-        last = self._last_time.get(vid)
-        raw = state.Time
-        if last is not None and raw + self._time_offset.get(vid, 0) < last - 1000:
-            self._time_offset[vid] = last - raw
-        state.Time = raw + self._time_offset.get(vid, 0)
-        self._last_time[vid] = state.Time
-
     def _resume_if_lost(self, state: cmasi.AirVehicleState) -> None:
         """A vehicle that reports no mission (or another one) after flying ours lost it, e.g. it
         restarted: upload its MissionCommand again from the last waypoint it was flying to,
-        with the fence, and start it."""
+        with the fence, and start it (gcs.vehicle_restart)."""
         vid = state.ID
-        if state.CurrentWaypoint:
-            self._last_wp[vid] = state.CurrentWaypoint
-        link, cmd = self._link_of(vid), self._flying.get(vid)
-        if link is None or cmd is None or not link.assembler.mission_lost:
-            return
         uploading = self._uploading.get(vid)
-        if vid in self._pending or (uploading is not None and not uploading.done()):
+        busy = vid in self._pending or (uploading is not None and not uploading.done())
+        rest = self._restarts.resumption(state, self._link_of(vid), self._flying.get(vid), busy)
+        if rest is None:
             return
-        link.assembler.mission_lost = False
-        numbers = {w.Number for w in cmd.WaypointList}
-        first = self._last_wp.get(vid, cmd.FirstWaypoint)
-        first = first if first in numbers else cmd.FirstWaypoint
-        rest = copy.copy(cmd)
-        rest.FirstWaypoint = first
         self._fenced.pop(vid, None)  # the fence went with the mission
-        self.resumed.append((vid, cmd.CommandID, first))
         self._event(
             f"vehicle {vid} reports no mission (restarted?): resuming mission "
-            f"{cmd.CommandID} from waypoint {first}",
+            f"{rest.CommandID} from waypoint {rest.FirstWaypoint}",
             "WARNING",
             vid,
         )
         self._queue(rest)
 
     def _state(self, state: cmasi.AirVehicleState) -> None:
-        self._vehicle_time(state)
+        self._restarts.vehicle_time(state)
         self._resume_if_lost(state)
         if state.Time > self.clock.now_ms():
             # scenario time is the vehicles' time: never behind the newest sample
@@ -267,11 +258,13 @@ class Station:
             self.clock.resync()
         now = self.clock.now_ms()
         rec = self.vehicles.setdefault(state.ID, VehicleRecord(state.ID))
+        note_mode(rec, self._link_of(state.ID), self._event)
         loc = state.Location
         rec.track.append((now, loc.Latitude, loc.Longitude, loc.Altitude))
         rec.latency_ms.append(now - state.Time)
         self.progress.see_state(state, now)
         self.bus.publish(state, sender="gcs")
+        self.ends.see_state(state)
         self._samples += 1
         if self.viz is not None:
             v = self.viz
@@ -325,7 +318,7 @@ class Station:
                 f"({self.progress.done_text()})",
                 vehicle=vid,
             )
-        return self.progress.all_done()
+        return self.ends.finished(self.vehicles, self.progress)
 
     def _unanswered(self) -> bool:
         arv = self.run.service("AutomationRequestValidatorService")
@@ -352,9 +345,11 @@ class Station:
         connect_timeout_s: float = 20.0,
         signing_key: bytes | None = None,
         message_timeout_s: float | None = None,
+        verify_uploads: bool = False,
     ) -> bool:
         """Connect (MAVLink 2 signed with ``signing_key`` if given; ``message_timeout_s`` is
-        mavsdk's resend timeout, see gcs.link.Fleet), wait for every scenario vehicle, then run
+        mavsdk's resend timeout, see gcs.link.Fleet; ``verify_uploads``: download each mission
+        back and warn of differences), wait for every scenario vehicle, then run
         until done; at most ``connect_timeout_s + timeout_s`` wall seconds in all. True if every
         assigned task completed."""
         from mavsdk import log_subscribe
@@ -367,6 +362,7 @@ class Station:
             on_event=self._link,
             signing_key=signing_key,
             message_timeout_s=message_timeout_s,
+            verify_uploads=verify_uploads,
         )
         await self.fleet.start()
         try:
@@ -379,6 +375,7 @@ class Station:
         finally:
             self.commands.report()
             await self.commands.close()
+            await self.ends.close()
             for task in self._uploading.values():
                 task.cancel()
             await asyncio.gather(*self._uploading.values(), return_exceptions=True)

@@ -4,7 +4,9 @@ The assembler is pure: it is fed decoded messages (name + field dict, as mavsdk'
 plugin hands them over) and keeps the latest of each. Every GLOBAL_POSITION_INT closes one
 AirVehicleState, so states come at the vehicle's position rate and carry that sample's
 time_boot_ms as Time (the vehicle's own clock, which for the sim is sim time). MISSION_CURRENT
-goes through the uploaded mission's seq map to CurrentWaypoint and AssociatedTasks.
+goes through the uploaded mission's seq map to CurrentWaypoint and AssociatedTasks. The
+HEARTBEAT's autopilot decides how its modes read (gcs.autopilot_dialect); HOME_POSITION is kept
+for the ArduPilot home item.
 """
 
 from __future__ import annotations
@@ -13,49 +15,27 @@ import math
 from collections import deque
 from dataclasses import dataclass, field
 
+from gcs.autopilot_dialect import (  # noqa: F401  (navigation_mode: callers find it here)
+    MAV_AUTOPILOT_ARDUPILOTMEGA,
+    MAV_TYPE_FIXED_WING,
+    autopilot_name,
+    is_homeward_mode,
+    is_mission_mode,
+    mode_name,
+    navigation_mode,
+)
 from gcs.mission_items import MissionMap
 from services.messages import cmasi
 
-MAV_AUTOPILOT_ARDUPILOTMEGA = 3
 MAV_COMP_ID_AUTOPILOT1 = 1
-MAV_MODE_FLAG_CUSTOM_MODE_ENABLED = 1
 MISSION_STATE_NO_MISSION = 1
 MISSION_STATE_COMPLETE = 5
 UINT16_UNKNOWN = 65535
 
-# ArduPlane custom_mode numbers.
-PLANE_AUTO, PLANE_RTL, PLANE_LOITER, PLANE_GUIDED, PLANE_CIRCLE = 10, 11, 12, 15, 1
-PLANE_LOITER_MODES = {PLANE_RTL, PLANE_LOITER, PLANE_GUIDED, PLANE_CIRCLE}
-# PX4 custom_mode: main mode in bits 16..23, sub mode in bits 24..31.
-PX4_MAIN_AUTO = 4
-PX4_SUB_LOITER, PX4_SUB_MISSION, PX4_SUB_RTL = 3, 4, 5
-PX4_LOITER_SUBS = {PX4_SUB_LOITER, PX4_SUB_RTL}
-
 ENERGY_RATE_WINDOW_MS = 60_000
-
-
-def navigation_mode(autopilot: int, base_mode: int, custom_mode: int) -> cmasi.NavigationMode:
-    """The NavigationMode of a HEARTBEAT: Waypoint while flying a mission (ArduPlane AUTO, PX4
-    AUTO.MISSION), Loiter while holding/circling/returning, FlightDirector otherwise."""
-    if not base_mode & MAV_MODE_FLAG_CUSTOM_MODE_ENABLED and custom_mode == 0:
-        return cmasi.NavigationMode.FlightDirector
-    if autopilot == MAV_AUTOPILOT_ARDUPILOTMEGA:
-        if custom_mode == PLANE_AUTO:
-            return cmasi.NavigationMode.Waypoint
-        if custom_mode in PLANE_LOITER_MODES:
-            return cmasi.NavigationMode.Loiter
-        return cmasi.NavigationMode.FlightDirector
-    main, sub = (custom_mode >> 16) & 0xFF, (custom_mode >> 24) & 0xFF
-    if main == PX4_MAIN_AUTO and sub == PX4_SUB_MISSION:
-        return cmasi.NavigationMode.Waypoint
-    if main == PX4_MAIN_AUTO and sub in PX4_LOITER_SUBS:
-        return cmasi.NavigationMode.Loiter
-    return cmasi.NavigationMode.FlightDirector
-
-
-def is_mission_mode(autopilot: int, base_mode: int, custom_mode: int) -> bool:
-    """True when the HEARTBEAT says the vehicle flies its mission (AUTO / AUTO.MISSION)."""
-    return navigation_mode(autopilot, base_mode, custom_mode) == cmasi.NavigationMode.Waypoint
+#: Changes of the whole-percent energy kept for the rate: a slow burn (a fuel tank lasting hours)
+#: moves battery_remaining by one percent every few minutes, so the rate spans changes this old.
+ENERGY_HISTORY_MS = 30 * 60_000
 
 
 def body_velocity(
@@ -92,7 +72,10 @@ class TelemetryAssembler:
         self.autopilot = 0
         self.base_mode = 0
         self.custom_mode = 0
+        self.vehicle_type = MAV_TYPE_FIXED_WING
         self.heartbeat_seen = False
+        self.home: dict = {}  # the last HOME_POSITION (#242)
+        self.landed_state = 0  # EXTENDED_SYS_STATE (#245) MAV_LANDED_STATE; 0: not heard
         self._attitude: dict = {}
         self._hud: dict = {}
         self._wind: dict = {}  # the last WIND (#168, ardupilotmega), if the vehicle sends it
@@ -125,6 +108,41 @@ class TelemetryAssembler:
     def in_mission_mode(self) -> bool:
         return self.heartbeat_seen and self.mode == cmasi.NavigationMode.Waypoint
 
+    @property
+    def held_by_autopilot(self) -> str:
+        """The mode's name when the autopilot itself is taking the vehicle home or down (a
+        failsafe, or a pilot): an RTL or landing mode other than the RTL ArduPlane flies once
+        its mission is complete. "" otherwise. The gcs then uploads but does not start."""
+        if not self.heartbeat_seen:
+            return ""
+        if not is_homeward_mode(self.autopilot, self.base_mode, self.custom_mode):
+            return ""
+        if self.mission is not None and self.progress.finished:
+            return ""  # the end of the last mission ("Mission complete, changing mode to RTL")
+        return self.mode_name
+
+    @property
+    def mode_name(self) -> str:
+        """The HEARTBEAT's mode in the autopilot's own words ("" before the first HEARTBEAT)."""
+        if not self.heartbeat_seen:
+            return ""
+        return mode_name(self.autopilot, self.custom_mode, self.base_mode, self.vehicle_type)
+
+    @property
+    def autopilot_name(self) -> str:
+        return autopilot_name(self.autopilot) if self.heartbeat_seen else ""
+
+    def home_or_position(self) -> tuple[int, int, float] | None:
+        """(lat degE7, lon degE7, alt m MSL) of HOME_POSITION if heard, else of the last
+        GLOBAL_POSITION_INT; None when neither came yet."""
+        if self.home:
+            h = self.home
+            return int(h.get("latitude", 0)), int(h.get("longitude", 0)), h.get("altitude", 0) / 1e3
+        if self._position:
+            g = self._position
+            return int(g.get("lat", 0)), int(g.get("lon", 0)), int(g.get("alt", 0)) / 1000.0
+        return None
+
     def feed(
         self, name: str, fields: dict, component_id: int = MAV_COMP_ID_AUTOPILOT1
     ) -> cmasi.AirVehicleState | None:
@@ -143,14 +161,20 @@ class TelemetryAssembler:
                 self.autopilot = int(fields.get("autopilot", 0))
                 self.base_mode = int(fields.get("base_mode", 0))
                 self.custom_mode = int(fields.get("custom_mode", 0))
+                self.vehicle_type = int(fields.get("type", MAV_TYPE_FIXED_WING))
                 self.heartbeat_seen = True
+        elif name == "HOME_POSITION":
+            self.home = fields
+        elif name == "EXTENDED_SYS_STATE":
+            self.landed_state = int(fields.get("landed_state", 0))
         elif name in ("SYS_STATUS", "BATTERY_STATUS"):
             remaining = int(fields.get("battery_remaining", -1))
             if 0 <= remaining <= 100:
                 self._energy = float(remaining)
-                self._energy_history.append((self.last_time_ms, float(remaining)))
-                h = self._energy_history  # keep one sample at or past the window's start
-                while len(h) > 2 and self.last_time_ms - h[1][0] >= ENERGY_RATE_WINDOW_MS:
+                h = self._energy_history  # (time, percent) where the whole percent changed
+                if not h or h[-1][1] != remaining:
+                    h.append((self.last_time_ms, float(remaining)))
+                while len(h) > 2 and self.last_time_ms - h[0][0] > ENERGY_HISTORY_MS:
                     h.popleft()
         elif name == "MISSION_CURRENT":
             before = self._shown
@@ -185,11 +209,14 @@ class TelemetryAssembler:
 
     def _mission_known(self, fields: dict) -> bool:
         """Whether MISSION_CURRENT speaks of the mission we uploaded: a vehicle that reports no
-        mission, or a different item count (e.g. it restarted), does not."""
+        mission, or a different item count (e.g. it restarted), does not. An autopilot that keeps
+        home in the mission leaves it out of ``total`` (MAVLink MISSION_CURRENT.total), so the
+        last item's seq equals total there; one that counts it is taken at its word too."""
         if self.mission is None or self._mission_state == MISSION_STATE_NO_MISSION:
             return False
         reported = int(fields.get("total", 0))
-        return reported in (0, UINT16_UNKNOWN) or reported == len(self.mission.items)
+        count = len(self.mission.items)
+        return reported in (0, UINT16_UNKNOWN, count, count - self.mission.first_seq)
 
     def _item_reached(self, seq: int) -> None:
         self.progress.reached.append(seq)
@@ -215,10 +242,17 @@ class TelemetryAssembler:
         return self._shown
 
     def _energy_rate(self) -> float:
-        """Percent per second lost over the last minute of vehicle time (0 until it changes)."""
-        if len(self._energy_history) < 2:
+        """Percent per second lost, from the moments the whole-percent value changed (each is
+        when the true energy crossed a whole percent, so the rate has no rounding sawtooth):
+        over the changes of the last minute, or between the last two when they are further
+        apart (a slow burn). 0 until it has changed."""
+        h = self._energy_history
+        if len(h) < 2:
             return 0.0
-        (t0, e0), (t1, e1) = self._energy_history[0], self._energy_history[-1]
+        t1, e1 = h[-1]
+        t0, e0 = next(((t, e) for t, e in h if t1 - t <= ENERGY_RATE_WINDOW_MS), h[-2])
+        if (t0, e0) == (t1, e1):
+            t0, e0 = h[-2]
         return (e0 - e1) / ((t1 - t0) / 1000.0) if t1 > t0 else 0.0
 
     def _state(self, g: dict) -> cmasi.AirVehicleState:

@@ -1,5 +1,7 @@
 """One vehicle seen through mavsdk: its message pump (telemetry → AirVehicleState), and its mission
-upload, arm and start. The Fleet (gcs.link) discovers vehicles and owns one VehicleLink each."""
+upload, arm and start in its autopilot's conventions (gcs.autopilot_dialect: ArduPilot gets its
+home as item 0), and the download check. The Fleet (gcs.link) discovers vehicles and owns one
+VehicleLink each."""
 
 from __future__ import annotations
 
@@ -9,23 +11,27 @@ import logging
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 from mavsdk.asyncio.plugins.action import ActionAsync
 from mavsdk.asyncio.plugins.mavlink_direct import MavlinkDirectAsync, MavlinkMessage
-from mavsdk.asyncio.plugins.mission_raw import MissionItem as MavsdkItem
 from mavsdk.asyncio.plugins.mission_raw import MissionRawAsync
 
-from gcs.mission_items import MissionItem, MissionMap
+from gcs.autopilot_dialect import home_at_zero
+from gcs.mavsdk_items import from_mavsdk, mavsdk_items
+from gcs.mission_items import (  # noqa: F401  (route_only: callers find it here)
+    MissionItem,
+    MissionMap,
+    home_item,
+    mission_differences,
+    route_only,
+)
 from gcs.telemetry import MissionProgress, TelemetryAssembler
 from services.messages import cmasi
 
 log = logging.getLogger(__name__)
 
 MAV_CMD_MISSION_START = 300
-# What every mission-capable autopilot flies; a vehicle refusing the rest (gimbal, ROI, camera)
-# still gets the route.
-CORE_COMMANDS = frozenset({16, 17, 18, 19, 20, 21, 22, 177, 178})
 MAV_MODE_FLAG_SAFETY_ARMED = 128
 MAV_RESULT_ACCEPTED = 0
 MODE_WAIT_S = 2.0
@@ -56,46 +62,8 @@ class UploadReport:
     seconds: float  # wall time from the first MISSION_COUNT to the vehicle flying it
     replaced: bool  # True: the vehicle was already flying a mission and switched without a stop
     dropped: list[int] = field(default_factory=list)  # MAV_CMDs left out: the vehicle refused them
-
-
-def route_only(mission: MissionMap) -> tuple[MissionMap, list[int]]:
-    """The mission without its payload items (anything outside CORE_COMMANDS), renumbered, with
-    the seq map kept; and the commands left out. mission_items() emits no DO_JUMP, so no jump
-    target needs renumbering."""
-    out = MissionMap(mission.vehicle_id, mission.command_id)
-    out.tasks_of_waypoint = dict(mission.tasks_of_waypoint)
-    out.untranslated = list(mission.untranslated)
-    dropped: list[int] = []
-    for item in mission.items:
-        if item.command not in CORE_COMMANDS:
-            dropped.append(item.command)
-            continue
-        seq = len(out.items)
-        out.items.append(replace(item, seq=seq, current=int(seq == 0)))
-        out.waypoint_of_seq[seq] = mission.waypoint_of_seq[item.seq]
-    return out, dropped
-
-
-def mavsdk_items(items: Sequence[MissionItem]) -> list[MavsdkItem]:
-    """Our MISSION_ITEM_INT dataclasses as mavsdk MissionRaw items."""
-    return [
-        MavsdkItem(
-            seq=i.seq,
-            frame=i.frame,
-            command=i.command,
-            current=i.current,
-            autocontinue=i.autocontinue,
-            param1=float(i.param1),
-            param2=float(i.param2),
-            param3=float(i.param3),
-            param4=float(i.param4),
-            x=int(i.x),
-            y=int(i.y),
-            z=float(i.z),
-            mission_type=i.mission_type,
-        )
-        for i in items
-    ]
+    differences: list[str] = field(default_factory=list)  # verify_uploads: downloaded back vs sent
+    held: str = ""  # the autopilot's own RTL/landing mode the mission was not started over
 
 
 class VehicleLink:
@@ -113,6 +81,7 @@ class VehicleLink:
         self.last_state: cmasi.AirVehicleState | None = None
         self.uploads: list[UploadReport] = []
         self.retries = 0  # transfers and commands tried again after a transient failure
+        self.verify_uploads = False  # download each mission back after its upload (verify())
         self._mission_raw = MissionRawAsync(system)
         self._action = ActionAsync(system)
         self._direct = MavlinkDirectAsync(system)
@@ -237,12 +206,16 @@ class VehicleLink:
         mission: MissionMap,
         fence: Sequence[MissionItem] | None = None,
         timeout_s: float = 10.0,
+        respect_autopilot: bool = True,
     ) -> UploadReport:
         """Upload the fence (if given) and the mission, then make the vehicle fly it: arm and
         start when it is not flying a mission yet; a vehicle already in mission mode switches to
-        the new list at its first item with no stop in between."""
+        the new list at its first item with no stop in between. A vehicle its autopilot is
+        taking home or down (TelemetryAssembler.held_by_autopilot) gets the mission but is not
+        started, unless ``respect_autopilot`` is False (the gcs's own landing mission)."""
         if not mission.items:
             raise LinkError(f"{self.name}: MissionCommand {mission.command_id} has no items")
+        held = self.assembler.held_by_autopilot if respect_autopilot else ""
         t0 = time.monotonic()
         if fence:
             items = mavsdk_items(fence)
@@ -252,6 +225,9 @@ class VehicleLink:
                 timeout_s,
                 cancel=self._mission_raw.cancel_mission_upload,
             )
+        if home_at_zero(self.assembler.autopilot):  # its home item needs a position
+            await self._until(lambda: self.assembler.home_or_position() is not None, timeout_s)
+        mission = self.for_autopilot(mission)
         dropped: list[int] = []
         self.assembler.uploading = True
         try:
@@ -271,10 +247,15 @@ class VehicleLink:
         finally:
             self.assembler.uploading = False
         replaced = self.assembler.in_mission_mode
-        if replaced:
+        if held:
+            pass  # uploaded, so the plan is there once the operator takes over; not started
+        elif replaced:
+            # the first flown item: 1 after ArduPilot's home (its set-current 0 would restart
+            # the mission at 1 anyway, AP_Mission::set_current_cmd), 0 on PX4
+            first = mission.first_seq
             await self._retry(
-                "set current item 0",
-                lambda: self._mission_raw.set_current_mission_item(0),
+                f"set current item {first}",
+                lambda: self._mission_raw.set_current_mission_item(first),
                 timeout_s,
             )
         else:
@@ -288,9 +269,42 @@ class VehicleLink:
             seconds=time.monotonic() - t0,
             replaced=replaced,
             dropped=dropped,
+            held=held,
+            differences=await self.verify(mission, timeout_s) if self.verify_uploads else [],
         )
         self.uploads.append(report)
         return report
+
+    def for_autopilot(self, mission: MissionMap) -> MissionMap:
+        """The mission as this vehicle's autopilot numbers it: on ArduPilot (HEARTBEAT autopilot)
+        home at item 0 (HOME_POSITION if heard, else the vehicle's position), so no plan item
+        is overwritten; unchanged elsewhere."""
+        if mission.home or not home_at_zero(self.assembler.autopilot):
+            return mission
+        home = self.assembler.home_or_position()
+        if home is None:
+            raise LinkError(f"{self.name}: no HOME_POSITION or position heard for its home item")
+        return mission.with_home(home_item(*home))
+
+    async def verify(self, mission: MissionMap | None = None, timeout_s: float = 10.0) -> list[str]:
+        """Download the vehicle's mission and compare it item by item with ``mission`` (default:
+        the last one uploaded); the differences, [] when it holds what was uploaded. ArduPilot's
+        item 0 (home) is not compared. A real ArduPilot stores items in its own compact form, so
+        params it does not keep may read back otherwise: the caller decides what matters."""
+        mission = mission if mission is not None else self.assembler.mission
+        if mission is None:
+            raise LinkError(f"{self.name}: no mission uploaded to verify")
+        return mission_differences(mission, await self.download(timeout_s))
+
+    async def download(self, timeout_s: float = 10.0) -> list[MissionItem]:
+        """The mission list the vehicle holds, as it sends it back (MissionRaw download)."""
+        items = await self._retry(
+            "mission download",
+            self._mission_raw.download_mission,
+            timeout_s,
+            cancel=self._mission_raw.cancel_mission_download,
+        )
+        return [from_mavsdk(i) for i in items]
 
     async def _upload(self, mission: MissionMap, timeout_s: float) -> None:
         items = mavsdk_items(mission.items)
@@ -310,20 +324,29 @@ class VehicleLink:
         await self._retry("start mission", self._mission_raw.start_mission, timeout_s)
         if await self._wait_mission_mode(MODE_WAIT_S):
             return
-        await self.command_long(MAV_CMD_MISSION_START, timeout_s=timeout_s)
+        # param1 = first item (MAVLink MAV_CMD_MISSION_START): after ArduPilot's home, 1
+        first = self.mission.first_seq if self.mission is not None else 0
+        await self.command_long(MAV_CMD_MISSION_START, first, timeout_s=timeout_s)
         if not await self._wait_mission_mode(MODE_WAIT_S):
+            a = self.assembler
             raise LinkError(
                 f"{self.name}: accepted the mission start but its HEARTBEAT still shows "
-                f"custom_mode {self.assembler.custom_mode}, not a mission mode"
+                f"{a.mode_name} (custom_mode {a.custom_mode}, {a.autopilot_name}), "
+                "not a mission mode"
             )
 
     async def _wait_mission_mode(self, seconds: float) -> bool:
+        return await self._until(lambda: self.assembler.in_mission_mode, seconds)
+
+    @staticmethod
+    async def _until(condition: Callable[[], bool], seconds: float) -> bool:
+        """Whether ``condition()`` held within ``seconds`` (the telemetry pump runs meanwhile)."""
         deadline = time.monotonic() + seconds
         while time.monotonic() < deadline:
-            if self.assembler.in_mission_mode:
+            if condition():
                 return True
             await asyncio.sleep(0.01)
-        return self.assembler.in_mission_mode
+        return condition()
 
     async def command_long(
         self, command: int, *params: float, timeout_s: float = 10.0, attempts: int = ATTEMPTS

@@ -1,14 +1,15 @@
 """COMMAND_LONG / COMMAND_INT handling and the mode-setting messages, each answered with a
-COMMAND_ACK. Modes use ArduPlane numbering (the vehicle reports MAV_AUTOPILOT_ARDUPILOTMEGA)."""
+COMMAND_ACK. Mode numbers, MISSION_START and set-current follow the vehicle's dialect
+(sim.dialects: ArduPlane or PX4)."""
 
 from __future__ import annotations
 
 import math
 from typing import TYPE_CHECKING
 
-from sim import autopilot as apm
 from sim import items as it
 from sim import telemetry as tm
+from sim.modes import SETTABLE, FlightMode
 
 if TYPE_CHECKING:
     from sim.vehicle import SimVehicle
@@ -25,6 +26,7 @@ GET_HOME_POSITION = 410
 GET_MESSAGE_INTERVAL, SET_MESSAGE_INTERVAL, REQUEST_MESSAGE = 510, 511, 512
 REQUEST_PROTOCOL_VERSION, REQUEST_AUTOPILOT_CAPABILITIES = 519, 520
 FORCE_DISARM_MAGIC = 21196
+LANDED_ON_GROUND, LANDED_IN_AIR = 1, 2  # MAV_LANDED_STATE
 
 
 def _position(msg, home_alt: float) -> tuple[float, float, float | None] | None:
@@ -45,21 +47,16 @@ def _position(msg, home_alt: float) -> tuple[float, float, float | None] | None:
     return lat, lon, msg.param7 if math.isfinite(msg.param7) else None
 
 
-def set_mode_from(v: SimVehicle, base_mode: float, custom_mode: float) -> int:
-    """DO_SET_MODE / SET_MODE: the custom mode when flagged, else the AUTO/GUIDED base flags."""
-    base, custom = int(base_mode), int(custom_mode)
-    ap = v.autopilot
-    if base & tm.FLAG_CUSTOM:
-        mode = custom
-    elif base & tm.FLAG_AUTO:
-        mode = apm.MODE_AUTO
-    elif base & tm.FLAG_GUIDED:
-        mode = apm.MODE_GUIDED
-    else:
-        return DENIED
-    if mode not in apm.SETTABLE_MODES:
+def set_mode_result(v: SimVehicle, mode: FlightMode | None) -> int:
+    """Enter mode (decoded by the dialect); the MAV_RESULT of the attempt."""
+    if mode is None or mode not in SETTABLE:
         return UNSUPPORTED
-    return ACCEPTED if ap.set_mode(mode) else DENIED
+    return ACCEPTED if v.autopilot.set_mode(mode) else DENIED
+
+
+def set_mode_message(v: SimVehicle, base_mode: int, custom_mode: int) -> int:
+    """SET_MODE (#11): the packed custom_mode, flagged by MAV_MODE_FLAG_CUSTOM_MODE_ENABLED."""
+    return set_mode_result(v, v.dialect.decode_set_mode(int(base_mode), int(custom_mode)))
 
 
 def handle(v: SimVehicle, msg) -> None:
@@ -81,14 +78,16 @@ def execute(v: SimVehicle, msg) -> int:
         if p1 >= 0.5:
             ap.armed = True
             return ACCEPTED
-        if int(p2) == FORCE_DISARM_MAGIC:
+        on_ground = getattr(ap, "landed_state", LANDED_IN_AIR) == LANDED_ON_GROUND
+        if on_ground or int(p2) == FORCE_DISARM_MAGIC:
             ap.armed = False  # in the air the sim keeps circling; the mission pauses
             return ACCEPTED
-        return DENIED  # an aircraft in flight refuses a normal disarm
+        return DENIED  # an aircraft in flight refuses a normal disarm (both autopilots do)
     if c == DO_SET_MODE:
-        return set_mode_from(v, p1, p2)
+        return set_mode_result(v, v.dialect.decode_do_set_mode(p1, p2, msg.param3))
     if c == MISSION_START:
-        return ACCEPTED if ap.start_mission(int(p1) if p1 >= 1 else 0) else DENIED
+        first = p1 if math.isfinite(p1) else -1.0
+        return ACCEPTED if v.dialect.mission_start(ap, first) else DENIED
     if c == DO_SET_MISSION_CURRENT:
         return ACCEPTED if ap.set_current(int(p1)) else DENIED
     if c == DO_CHANGE_SPEED:

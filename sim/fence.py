@@ -1,6 +1,8 @@
 """The geofence: inclusion/exclusion polygons and circles built from an uploaded FENCE list, and the
 breach test. Semantics (stated, as autopilots differ): breached when inside any exclusion zone, or
-when inclusion zones exist and the aircraft is inside none of them."""
+when inclusion zones exist and the aircraft is inside none of them. What a breach does is the
+dialect's (sim.dialects): the FENCE_RETURN_POINT is where ArduPlane's FENCE_ACTION 6 (GUIDED)
+flies; PX4 stores it but returns home."""
 
 from __future__ import annotations
 

@@ -59,17 +59,22 @@ class MissionStats:
 
 class MissionServer:
     """Stores the lists and runs transfers. send() emits a message; commit(type, items) is told
-    about each accepted list; validate_list(type, items) may veto a complete list (result name)."""
+    about each accepted list; validate_list(type, items) may veto a complete list (result name);
+    store(type, items) turns an accepted (or cleared) list into the one kept, downloaded and
+    committed (ArduPilot: home replaces item 0, which is still checked like any item first, as
+    AP_Mission converts every uploaded item before storing it)."""
 
     def __init__(
         self,
         send: Callable[[mavlink.MAVLink_message], None],
         commit: Callable[[int, list[it.Item]], None],
         validate_list: Callable[[int, list[it.Item]], str | None] | None = None,
+        store: Callable[[int, list[it.Item]], list[it.Item]] | None = None,
     ) -> None:
         self._send = send
         self._commit = commit
         self._validate_list = validate_list or (lambda t, i: None)
+        self._store = store or (lambda t, i: list(i))
         self.lists: dict[int, list[it.Item]] = {it.MISSION: [], it.FENCE: [], it.RALLY: []}
         self.upload: _Upload | None = None
         self._last_accepted: tuple[int, int, tuple[int, int]] | None = None
@@ -161,8 +166,9 @@ class MissionServer:
         self._accept(mtype, up.items, partner)
 
     def _accept(self, mtype: int, items: list[it.Item], partner: tuple[int, int]) -> None:
-        self.lists[mtype] = list(items)
         self._last_accepted = (mtype, len(items), partner)
+        items = self._store(mtype, items)
+        self.lists[mtype] = list(items)
         self.stats.uploads_accepted += 1
         self._commit(mtype, list(items))
         self._ack(partner, mtype, "MAV_MISSION_ACCEPTED")
@@ -215,8 +221,8 @@ class MissionServer:
             self._ack(src, mtype, "MAV_MISSION_UNSUPPORTED")
             return
         for t in types:
-            self.lists[t] = []
-            self._commit(t, [])
+            self.lists[t] = self._store(t, [])
+            self._commit(t, list(self.lists[t]))
         self._ack(src, mtype, "MAV_MISSION_ACCEPTED")
 
     # ---- timers -----------------------------------------------------------------------------

@@ -1,5 +1,7 @@
-"""The vehicle's parameter table (ArduPlane-style names), enough for a GCS's parameter fetch and
-for the settings the autopilot and fence read."""
+"""The vehicle's parameter table, enough for a GCS's parameter fetch and for the settings the
+autopilot and fence read: the Param/Params containers, and the ArduPlane table (names and meanings
+from ardupilot.org/plane/docs/parameters.html). The PX4 table is sim.dialects.px4's; each dialect
+reads its own names (sim.dialects.Dialect.setting)."""
 
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ class Param:
     hi: float = math.inf
     read_only: bool = False
     doc: str = ""
+    choices: tuple[float, ...] = ()  # the only values allowed (an enum parameter), if any
 
 
 class Params:
@@ -46,10 +49,21 @@ class Params:
         """Name at param_index, or None when out of range."""
         return self._names[index] if 0 <= index < len(self._names) else None
 
+    def add(self, table: dict[str, Param]) -> None:
+        """Append a subsystem's own entries (e.g. sim.failsafes' energy parameters) after the
+        rest, so the indices of the others stay as they were."""
+        for name, p in table.items():
+            if name in self._table:
+                raise ValueError(f"parameter {name} defined twice")
+            self._table[name] = p
+            self._names.append(name)
+
     def set(self, name: str, value: float) -> bool:
         """Set a parameter; False (unchanged) if unknown, read-only, non-finite or out of range."""
         p = self._table.get(name)
         if p is None or p.read_only or not math.isfinite(value) or not p.lo <= value <= p.hi:
+            return False
+        if p.choices and value not in p.choices:
             return False
         p.value = float(value)
         return True
@@ -64,7 +78,7 @@ def default_params(
     loiter_radius: float,
     speedup: float,
 ) -> Params:
-    """The parameter set of one simulated aircraft."""
+    """The ArduPlane parameter set of one simulated aircraft."""
     return Params(
         {
             "SYSID_THISMAV": Param(sysid, 1, 250, read_only=True, doc="MAVLink system id"),
@@ -77,7 +91,9 @@ def default_params(
             "RTL_RADIUS": Param(0.0, 0, 10000, doc="loiter radius at home, 0 = WP_LOITER_RAD"),
             "RTL_ALTITUDE": Param(-1.0, -1, 10000, doc="RTL altitude above home, -1 = keep"),
             "FENCE_ENABLE": Param(1.0, 0, 1, doc="check the uploaded fence"),
-            "FENCE_ACTION": Param(0.0, 0, 6, doc="0 report only, 1 RTL, 6 GUIDED to return pt"),
+            "FENCE_ACTION": Param(
+                0.0, 0, 6, doc="0 report only, 1 RTL, 6 GUIDED to return pt", choices=(0, 1, 6)
+            ),
             "NAVL1_PERIOD": Param(17.0, 5, 60, doc="L1 period, s"),
             "NAVL1_DAMPING": Param(0.75, 0.5, 1.0, doc="L1 damping ratio"),
             "FS_GCS_ENABL": Param(0.0, 0, 1, doc="GCS-loss failsafe: 0 off, 1 on"),
@@ -85,6 +101,8 @@ def default_params(
                 5.0, 1, 300, doc="wall s without a GCS HEARTBEAT before the failsafe acts"
             ),
             "FS_LONG_ACTN": Param(0.0, 0, 1, doc="GCS-loss action in AUTO: 0 continue, 1 RTL"),
+            "TKOFF_ALT": Param(50.0, 0, 1000, doc="TAKEOFF mode climb, m above home"),
+            # The energy failsafe's BATT_* entries are appended by sim.failsafes.attach().
             "SIM_SPEEDUP": Param(speedup, read_only=True, doc="sim time per wall time, 0 unpaced"),
         }
     )

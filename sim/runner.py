@@ -15,12 +15,15 @@ import tempfile
 import threading
 import time
 from collections.abc import Sequence
+from dataclasses import replace
 from pathlib import Path
 
 import vehicles
+from sim.dialects import dialect_for
 from sim.vehicle import SimVehicle
 from vehicles import VehicleError, VehicleSpec
 from vehicles.signing import SigningKeyError, read_key_option
+from vehicles.spec import AUTOPILOTS
 
 READY_PREFIX = "SIM READY"
 
@@ -35,8 +38,11 @@ class SimRunner:
         gcs_port: int = 14550,
         speedup: float = 1.0,
         signing_key: bytes | None = None,
+        ardupilot_home_at_zero: bool | None = None,
     ) -> None:
-        """``signing_key``: sign every message and accept only messages signed with it."""
+        """``signing_key``: sign every message and accept only messages signed with it.
+        Each aircraft keeps its spec's autopilot conventions (spec.autopilot, sim.dialects);
+        ``ardupilot_home_at_zero``: None = sim.dialects.ARDUPILOT_HOME_AT_ZERO."""
         if not aircraft:
             raise ValueError("no aircraft to simulate")
         if not (speedup >= 0 and math.isfinite(speedup)):
@@ -53,8 +59,11 @@ class SimRunner:
         self.vehicles: list[SimVehicle] = []
         try:
             for spec in aircraft:
+                dialect = dialect_for(spec.autopilot, ardupilot_home_at_zero)
                 self.vehicles.append(
-                    SimVehicle(spec, gcs_port, gcs_host, speedup, signing_key=signing_key)
+                    SimVehicle(
+                        spec, gcs_port, gcs_host, speedup, signing_key=signing_key, dialect=dialect
+                    )
                 )
         except BaseException:
             self.close()
@@ -175,6 +184,12 @@ def build_parser(prog: str = "sim") -> argparse.ArgumentParser:
         help="stop after this many sim seconds (default: until Ctrl-C)",
     )
     p.add_argument(
+        "--autopilot",
+        choices=AUTOPILOTS,
+        default=None,
+        help="behave as this autopilot (MAVLink conventions); default: each vehicle file's own",
+    )
+    p.add_argument(
         "--signing-key",
         metavar="FILE",
         default=None,
@@ -186,10 +201,12 @@ def build_parser(prog: str = "sim") -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     """`python -m sim --vehicle FILE... [--port P] [--speedup X] [--duration S]
-    [--signing-key FILE]`."""
+    [--autopilot ardupilot|px4] [--signing-key FILE]`."""
     args = build_parser().parse_args(argv)
     try:
         specs = [vehicles.load(f) for f in args.vehicle]
+        if args.autopilot is not None:
+            specs = [replace(s, autopilot=args.autopilot) for s in specs]
         key = read_key_option(args.signing_key)
     except (VehicleError, SigningKeyError) as exc:
         return _fail(str(exc))

@@ -36,18 +36,8 @@ DEFAULT_INTERVALS = {
 }
 
 MAV_TYPE_FIXED_WING = 1
-MAV_AUTOPILOT_ARDUPILOTMEGA = 3
-MAV_STATE_ACTIVE = 4
-FLAG_CUSTOM, FLAG_AUTO, FLAG_GUIDED, FLAG_STABILIZE, FLAG_ARMED = 1, 4, 8, 16, 128
-MISSION_STATE_NO_MISSION, MISSION_STATE_NOT_STARTED, MISSION_STATE_ACTIVE = 1, 2, 3
-MISSION_STATE_PAUSED, MISSION_STATE_COMPLETE = 4, 5
-CAPABILITIES = (
-    mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_INT
-    | mavlink.MAV_PROTOCOL_CAPABILITY_COMMAND_INT
-    | mavlink.MAV_PROTOCOL_CAPABILITY_MISSION_FENCE
-    | mavlink.MAV_PROTOCOL_CAPABILITY_MAVLINK2
-    | mavlink.MAV_PROTOCOL_CAPABILITY_SET_POSITION_TARGET_GLOBAL_INT
-)
+MAV_STATE_STANDBY, MAV_STATE_ACTIVE = 3, 4
+MAV_LANDED_STATE_ON_GROUND, MAV_LANDED_STATE_IN_AIR = 1, 2
 
 
 class Telemetry:
@@ -94,12 +84,18 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
     s = v.fdm.state
     ap = v.autopilot
     t_ms = int(v.sim_time * 1000)
+    d = v.dialect
     if msg_id == HEARTBEAT:
-        base = FLAG_CUSTOM | FLAG_STABILIZE | FLAG_GUIDED | FLAG_AUTO
-        if ap.armed:
-            base |= FLAG_ARMED
+        # identity, base_mode flags and custom_mode in the autopilot's own numbering
+        on_ground = (
+            getattr(ap, "landed_state", MAV_LANDED_STATE_IN_AIR) == MAV_LANDED_STATE_ON_GROUND
+        )
         return m.heartbeat_encode(
-            MAV_TYPE_FIXED_WING, MAV_AUTOPILOT_ARDUPILOTMEGA, base, ap.mode, MAV_STATE_ACTIVE
+            MAV_TYPE_FIXED_WING,
+            d.autopilot,
+            d.base_mode(ap.mode, ap.armed),
+            d.custom_mode(ap.mode),
+            MAV_STATE_STANDBY if on_ground else MAV_STATE_ACTIVE,
         )
     if msg_id == GLOBAL_POSITION_INT:
         # hdg is the vehicle's heading (yaw), as MAVLink defines it and ArduPilot sends it; in
@@ -146,6 +142,8 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
             0,
         )
     if msg_id == BATTERY_STATUS:
+        # The fuel tank as ArduPilot's FuelFlow monitor reports it (sim.energy): function and
+        # type UNKNOWN as ArduPilot sends them, 1.0 V, "cA" = L/h x 100, "mAh" = mL burnt.
         cells = [int(v.battery_voltage() * 1000)] + [65535] * 9
         return m.battery_status_encode(
             0,
@@ -154,7 +152,7 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
             32767,
             cells,
             int(v.battery_current() * 100),
-            -1,
+            int(v.energy.consumed_ml()),
             -1,
             int(v.battery_remaining()),
         )
@@ -176,19 +174,9 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
             int(v.sim_time * 1e6),
         )
     if msg_id == MISSION_CURRENT:
-        n = len(ap.mission)
-        if n == 0:
-            state = MISSION_STATE_NO_MISSION
-        elif ap.complete:
-            state = MISSION_STATE_COMPLETE
-        elif ap.mode == 10:
-            state = MISSION_STATE_ACTIVE
-        else:
-            state = MISSION_STATE_PAUSED if ap.current else MISSION_STATE_NOT_STARTED
-        # Once complete, seq = total (one past the last item): MAVSDK's is_mission_finished()
-        # and the gcs read that as "done", as they do with PX4.
-        seq = n if ap.complete else ap.current
-        return m.mission_current_encode(seq, n, state, int(ap.mode == 10))
+        # seq, total and state as the dialect counts them (ArduPilot: total leaves out home)
+        c = d.mission_current(len(ap.mission), ap.current, ap.complete, ap.in_mission_mode)
+        return m.mission_current_encode(c.seq, c.total, c.state, c.in_mission_mode)
     if msg_id == FENCE_STATUS:
         f = v.fence
         if not f.zones:
@@ -207,11 +195,14 @@ def build(v: SimVehicle, msg_id: int) -> mavlink.MAVLink_message | None:
         from_deg, speed = wind.from_velocity(*v.fdm.wind.air_velocity())
         return m.wind_encode(from_deg, speed, 0.0)
     if msg_id == EXTENDED_SYS_STATE:
-        return m.extended_sys_state_encode(0, 2)  # MAV_LANDED_STATE_IN_AIR
+        # vtol_state 0 (not a VTOL); landed_state as the autopilot tracks it (IN_AIR by default)
+        return m.extended_sys_state_encode(
+            0, int(getattr(ap, "landed_state", MAV_LANDED_STATE_IN_AIR))
+        )
     if msg_id == AUTOPILOT_VERSION:
         return m.autopilot_version_encode(
-            CAPABILITIES,
-            (4 << 24) | (5 << 16),
+            d.capabilities,
+            d.flight_sw_version,
             0,
             0,
             0,

@@ -8,17 +8,18 @@ import math
 import time
 from struct import error as struct_error
 
-from sim import commands
+from sim import commands, failsafes
 from sim import items as it
+from sim import takeoff_landing as tl
 from sim import telemetry as tm
-from sim.autopilot import MODE_AUTO, MODE_GUIDED, MODE_RTL, Autopilot, Orbit
+from sim.autopilot import Autopilot, Orbit
 from sim.control import Controller, Gains
+from sim.dialects import Dialect, dialect_for
 from sim.fdm import FlightModel
 from sim.fence import Fence, check_list
 from sim.geo import LocalFrame, turn_radius
 from sim.link import Link
 from sim.mission_server import MissionServer
-from sim.params import default_params
 from sim.wind import Wind
 from vehicles import VehicleSpec
 
@@ -42,7 +43,9 @@ class SimVehicle:
         rate_hz: float = JSBSIM_RATE_HZ,
         control_divider: int = CONTROL_DIVIDER,
         signing_key: bytes | None = None,
+        dialect: Dialect | None = None,
     ) -> None:
+        """dialect: the autopilot conventions; None = dialect_for(spec.autopilot)."""
         init = spec.initial
         if init is None:
             raise ValueError(f"vehicle {spec.id}: no initial position ([initial] table)")
@@ -59,6 +62,7 @@ class SimVehicle:
             root_dir=spec.jsbsim_root,
             rate_hz=rate_hz,
             ground_alt_m=init.ground_alt_m,
+            on_ground=spec.on_ground,
         )
         self.fdm.set_wind(Wind(spec.wind_from_deg, spec.wind_speed_mps, spec.turbulence))
         self.divider = control_divider
@@ -67,7 +71,8 @@ class SimVehicle:
         self.home_alt = init.alt_m
         self.frame = LocalFrame(init.lat_deg, init.lon_deg)
         radius = math.ceil(1.25 * turn_radius(spec.cruise_speed_mps, spec.max_bank_deg))
-        self.params = default_params(
+        self.dialect = dialect or dialect_for(spec.autopilot)
+        self.params = self.dialect.params(
             self.sysid,
             spec.cruise_speed_mps,
             spec.min_speed_mps,
@@ -80,16 +85,39 @@ class SimVehicle:
             self.fdm.trim_elevator, self.fdm.trim_throttle, spec.max_climb_mps, Gains()
         )
         self.autopilot = Autopilot(
-            self.frame, self.home_alt, ctl, self.params, spec.min_speed_mps, spec.max_speed_mps
+            self.frame,
+            self.home_alt,
+            ctl,
+            self.params,
+            spec.min_speed_mps,
+            spec.max_speed_mps,
+            self.dialect,
         )
-        # Start circling clockwise through the launch point, tangent to the initial heading.
-        hdg = math.radians(init.heading_deg)
-        r = self.autopilot.loiter_radius()
-        self.autopilot.orbit = Orbit((r * -math.sin(hdg), r * math.cos(hdg)), r, True, init.alt_m)
+        if spec.on_ground:
+            # Stopped on the runway, disarmed (sim.takeoff_landing parks it: idle, brakes on)
+            # until armed and flown off by a NAV_TAKEOFF.
+            self.autopilot.armed = False
+            self.autopilot.landed_state = tl.ON_GROUND
+        else:
+            # Start circling clockwise through the launch point, tangent to the initial heading.
+            hdg = math.radians(init.heading_deg)
+            r = self.autopilot.loiter_radius()
+            self.autopilot.orbit = Orbit(
+                (r * -math.sin(hdg), r * math.cos(hdg)), r, True, init.alt_m
+            )
         self.fence = Fence(self.frame)
+        failsafes.attach(self)  # the JSBSim fuel as the energy, and its failsafe
         self.telemetry = tm.Telemetry()
         self.link = Link(self.sysid, gcs_port, spec.port, gcs_host, signing_key)
-        self.mission = MissionServer(self.send, self._commit, self._validate_list)
+        self.mission = MissionServer(
+            self.send,
+            self._commit,
+            self._validate_list,
+            store=self._stored_list,
+        )
+        if self.dialect.home_at_zero:  # ArduPilot: a mission always holds home at 0
+            self.mission.lists[it.MISSION] = self._stored_list(it.MISSION, [])
+            self.autopilot.set_mission(self.mission.lists[it.MISSION])
         self.sim_time = 0.0
         self.epoch_s = time.time()
         self.unhandled = 0
@@ -113,9 +141,12 @@ class SimVehicle:
         self._steps += 1
         if self.fence.zones and self._steps % FENCE_DIVIDER == 0:
             self._check_fence()
+        failsafes.check(self)
 
     def _check_fence(self) -> None:
-        if self.params["FENCE_ENABLE"] < 0.5:
+        """A new breach: STATUSTEXT, then the dialect's action (ArduPlane FENCE_ACTION, PX4
+        GF_ACTION); GUIDED heads for the fence return point where the autopilot uses it."""
+        if not self.dialect.fence_enabled(self.params):
             return
         s = self.fdm.state
         was = self.fence.breached
@@ -124,28 +155,28 @@ class SimVehicle:
         )
         if started:
             self.statustext("Fence breach", SEVERITY_WARNING)
-            action = int(self.params["FENCE_ACTION"])
-            if action == 1:
-                self.autopilot.set_mode(MODE_RTL)
-            elif action == 6:
+            response = self.dialect.fence_action(self.params)
+            if response is not None and response.to_return_point:
                 lat, lon = self.fence.return_point or self.home_latlon
                 self.autopilot.reposition(lat, lon, None, 0.0)
-                self.autopilot.mode = MODE_GUIDED
+            elif response is not None:
+                self.autopilot.set_mode(response.mode)
+            self._heartbeat_now = True
         if was != self.fence.breached:
             self.send_now(tm.FENCE_STATUS)
 
-    # ---- battery (a simple energy model: EnergyRate percent per second) ------------------------
+    # ---- battery: the JSBSim fuel, reported as a fuel monitor does (sim.energy) ----------------
     def battery_remaining(self) -> float:
-        """Charge left, percent."""
-        return max(0.0, 100.0 - self.spec.energy_rate_pct_per_s * self.sim_time)
+        """Usable fuel left, percent of the full tanks."""
+        return self.energy.remaining_pct()
 
     def battery_voltage(self) -> float:
-        """Pack voltage of a 4S pack from charge."""
-        return 13.2 + 3.6 * self.battery_remaining() / 100.0
+        """The fuel monitor's fixed voltage."""
+        return self.energy.voltage()
 
     def battery_current(self) -> float:
-        """Current draw in amps from the throttle."""
-        return 1.0 + 25.0 * self.fdm.state.throttle
+        """The fuel monitor's current: litres per hour."""
+        return self.energy.current()
 
     # ---- the link -------------------------------------------------------------------------------
     def send(self, msg) -> None:
@@ -195,23 +226,23 @@ class SimVehicle:
             self.send_now(mid)
 
     def _check_gcs_loss(self, now: float) -> None:
-        """ArduPlane's long GCS failsafe: with FS_GCS_ENABL on, once a GCS has been heard and
-        then stays silent for FS_LONG_TIMEOUT wall seconds (the GCS heartbeats by the wall
-        clock, whatever the speed-up), FS_LONG_ACTN 1 turns an AUTO flight into RTL; 0 flies
-        on. Outside AUTO it RTLs either way. Hearing the GCS again clears it (the mode stays)."""
-        if self.gcs_heard is None or self.params["FS_GCS_ENABL"] < 0.5:
+        """The GCS-loss failsafe as the dialect reads its parameters (ArduPlane FS_GCS_ENABL /
+        FS_LONG_TIMEOUT / FS_LONG_ACTN; PX4 NAV_DLL_ACT / COM_DL_LOSS_T): once a GCS has been
+        heard and then stays silent that many wall seconds (the GCS heartbeats by the wall
+        clock, whatever the speed-up), the mode changes or the flight goes on. Hearing the GCS
+        again clears it (the mode stays)."""
+        timeout = self.dialect.gcs_loss(self.params)
+        if self.gcs_heard is None or timeout is None:
             return
         silent = now - self.gcs_heard
-        if not self.gcs_failsafe and silent > self.params["FS_LONG_TIMEOUT"]:
+        if not self.gcs_failsafe and silent > timeout:
             self.gcs_failsafe = True
             ap = self.autopilot
-            rtl = int(self.params["FS_LONG_ACTN"]) == 1 or ap.mode not in (MODE_AUTO, MODE_RTL)
-            self.statustext(
-                f"GCS failsafe: {'RTL' if rtl else 'continuing'} after {silent:.0f} s",
-                SEVERITY_WARNING,
-            )
-            if rtl:
-                ap.set_mode(MODE_RTL)
+            action = self.dialect.gcs_loss_action(self.params, ap.mode)
+            what = self.dialect.mode_name(action) if action is not None else "continuing"
+            self.statustext(f"GCS failsafe: {what} after {silent:.0f} s", SEVERITY_WARNING)
+            if action is not None:
+                ap.set_mode(action)
                 self._heartbeat_now = True
 
     def _gcs_heartbeat(self, msg, now: float) -> None:
@@ -242,7 +273,7 @@ class SimVehicle:
             self.autopilot.set_current(int(msg.seq))
             self.send_now(tm.MISSION_CURRENT)
         elif kind == "SET_MODE":
-            result = commands.set_mode_from(self, msg.base_mode, msg.custom_mode)
+            result = commands.set_mode_message(self, msg.base_mode, msg.custom_mode)
             self.send(self.link.mav.command_ack_encode(11, result))
             self._heartbeat_now = True
         elif kind == "PARAM_REQUEST_LIST":
@@ -275,10 +306,20 @@ class SimVehicle:
             )
         )
 
+    def home_item(self) -> it.Item:
+        """Home as ArduPilot's mission item 0."""
+        return self.dialect.home_item(*self.home_latlon, self.home_alt)
+
+    def _stored_list(self, mission_type: int, items: list[it.Item]) -> list[it.Item]:
+        if mission_type != it.MISSION:
+            return list(items)
+        return self.dialect.stored_mission(items, self.home_item())
+
     def _commit(self, mission_type: int, items: list[it.Item]) -> None:
         if mission_type == it.MISSION:
             self.autopilot.set_mission(items)
             self.statustext(f"Mission accepted: {len(items)} items")
+            self._heartbeat_now = True
         elif mission_type == it.FENCE:
             self.fence.load(items)
 

@@ -38,6 +38,7 @@ class InitialState:
     heading_deg: float = 0.0
     airspeed_mps: float | None = None  # None: the vehicle's cruise speed
     ground_alt_m: float = 0.0  # terrain elevation under the launch point (MSL)
+    energy_pct: float = 100.0  # fuel at the start, percent of the full tanks (sim.energy)
 
 
 @dataclass(frozen=True)
@@ -168,6 +169,8 @@ def _check(spec: VehicleSpec, where: str) -> VehicleSpec:
         i = spec.initial
         if not (-90 <= i.lat_deg <= 90 and -180 <= i.lon_deg <= 180):
             problems.append(f"initial position {i.lat_deg}, {i.lon_deg} is not a lat/lon")
+        if not (math.isfinite(i.energy_pct) and 0.0 < i.energy_pct <= 100.0):
+            problems.append(f"initial energy_pct {i.energy_pct:g} outside (0, 100]")
     if problems:
         raise VehicleError(f"{where}: " + "; ".join(problems))
     return spec

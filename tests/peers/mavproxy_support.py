@@ -15,13 +15,25 @@ from pathlib import Path
 
 import vehicles
 from sim.geo import LocalFrame
-from sim.params import default_params
+from sim.vehicle import SimVehicle
 
 MAVPROXY = Path(sys.executable).with_name("mavproxy.py")
 MODULES = "link,wp,param,mode,cmdlong,misc,arm"
 UPLOADED = ("Got MISSION_ACK: TYPE_MISSION: ACCEPTED", "Mission accepted")
-N_PARAMS = len(default_params(1, 20, 15, 30, 30, 100, 1))
 SYSID = 9
+
+
+def _n_params() -> int:
+    """How many parameters the default (ArduPilot-dialect) aircraft offers: its dialect's table
+    plus whatever is added to it (the energy failsafe's entries)."""
+    v = SimVehicle(vehicles.default_spec(SYSID), gcs_port=9)
+    try:
+        return len(v.params)
+    finally:
+        v.close()
+
+
+N_PARAMS = _n_params()
 
 
 def free_port() -> int:
@@ -134,17 +146,23 @@ def mavproxy(tmp_path: Path, port: int, modules: str = MODULES) -> Iterator[Cons
 
 
 def aircraft_and_mission(
-    tmp_path: Path, points_ne: Sequence[tuple[float, float]]
+    tmp_path: Path,
+    points_ne: Sequence[tuple[float, float]],
+    home_ne: tuple[float, float] = (0.0, 0.0),
 ) -> tuple[vehicles.VehicleSpec, Path]:
-    """Vehicle SYSID circling in LOITER, and a QGC WPL file of waypoints at these north/east
-    offsets (m) from it, 20 m above home, acceptance radius 30 m."""
+    """Vehicle SYSID circling in LOITER, and a QGC WPL file as MAVProxy's and QGroundControl's
+    `wp save` write it for ArduPilot: line 0 the home (at ``home_ne`` north/east metres from the
+    vehicle, absolute altitude), then waypoints 1..n at these north/east offsets (m), 20 m above
+    home, acceptance radius 30 m."""
     init = vehicles.InitialState(lat_deg=25.1855, lon_deg=-80.861, alt_m=200.0, heading_deg=90)
     spec = vehicles.spec.replace(vehicles.default_spec(SYSID), initial=init)
     frame = LocalFrame(init.lat_deg, init.lon_deg)
-    lines = ["QGC WPL 110"]
-    for i, (n, e) in enumerate(points_ne):
+    lat, lon = frame.to_latlon(*home_ne)
+    home = [0, 0, 0, 16, 0, 0, 0, 0, f"{lat:.7f}", f"{lon:.7f}", init.alt_m, 1]
+    lines = ["QGC WPL 110", "\t".join(map(str, home))]
+    for i, (n, e) in enumerate(points_ne, start=1):
         lat, lon = frame.to_latlon(n, e)
-        row = [i, int(i == 0), 6, 16, 0, 30, 0, 0, f"{lat:.7f}", f"{lon:.7f}", 20, 1]
+        row = [i, int(i == 1), 6, 16, 0, 30, 0, 0, f"{lat:.7f}", f"{lon:.7f}", 20, 1]
         lines.append("\t".join(map(str, row)))
     wpfile = tmp_path / "mission.txt"
     wpfile.write_text("\n".join(lines) + "\n")

@@ -32,7 +32,7 @@ def test_mavproxy_loads_lists_arms_and_flies_the_mission(tmp_path: Path) -> None
             # MAVProxy does not always echo the ACK; the vehicle's statustext and the download
             # below show that the upload was accepted either way
             console.retry(f"wp load {wpfile}", UPLOADED, 8)
-            console.retry("wp list", "Saved 3 waypoints", 10)
+            console.retry("wp list", "Saved 4 waypoints", 10)  # home at 0, then the 3
             # the three uploaded waypoints read back (MAVProxy prints each download it does)
             listed = {ln for ln in console.lines if ln.startswith("16 6 ")}
             assert len(listed) == 3
@@ -41,9 +41,11 @@ def test_mavproxy_loads_lists_arms_and_flies_the_mission(tmp_path: Path) -> None
             console.send("mode AUTO")
             console.expect("DO_SET_MODE: ACCEPTED", 10)
             console.expect("Mode AUTO", 10)
-            for n in (1, 2, 3):
+            # ArduPilot: item 0 is home, so the mission is current at 1 from the upload on
+            # (MAVProxy prints "waypoint 1" then) and the flight moves on to 2 and 3
+            assert any("waypoint 1" in ln for ln in console.lines)
+            for n in (2, 3):
                 console.expect(f"waypoint {n}", 30)
-            # "waypoint 3" is MISSION_CURRENT = item count: the vehicle's "mission complete";
-            # MAVProxy also shows the vehicle's statustext, but not always before we look
-            assert any("waypoint 3" in ln for ln in console.lines)
+            # the last item flown, ArduPlane ends its mission in RTL, as MAVProxy shows
+            console.expect("Mode RTL", 60)
             assert sim.popen.poll() is None

@@ -100,8 +100,7 @@ def test_mavproxy_with_the_key_flies_the_signed_sim(tmp_path: Path) -> None:
             console.send("mode AUTO")
             console.expect("DO_SET_MODE: ACCEPTED", 10)
             console.expect("Mode AUTO", 10)
-            for n in (1, 2):
-                console.expect(f"waypoint {n}", 30)
+            console.expect("waypoint 2", 30)  # item 1 current since the upload (0 is home)
             assert sim.popen.poll() is None
 
 
@@ -116,7 +115,7 @@ def test_mavproxy_with_a_wrong_key_cannot_command_the_signed_sim(tmp_path: Path)
             # MAVProxy hears the vehicle (allow_unsigned) and so addresses its commands to it
             console.expect(f"Detected vehicle {SYSID}:1", 20)
             console.send(f"wp load {wpfile}")
-            console.expect("Loaded 2 waypoints from", 5)  # read from the file, nothing sent yet
+            console.expect("Loaded 3 waypoints from", 5)  # home + 2, read from the file only
             upload = console.read_for(6)
             console.send("mode AUTO")
             command = console.read_for(4)

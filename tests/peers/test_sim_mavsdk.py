@@ -1,5 +1,7 @@
-"""mavsdk (in-process, GCS role) flies the sim: mission_raw upload, download, arm, start, and
-mission progress to N/N. The sim runs in a child process the test starts and stops by PID."""
+"""mavsdk (in-process, GCS role) flies the ArduPilot-dialect sim as a GCS written for ArduPilot
+does with MissionRaw: home at item 0 and the plan from 1, upload, download (home at 0 is the
+vehicle's own home), arm, start, mission progress to N/N and, as ArduPlane does when its mission
+ends, RTL. The sim runs in a child process the test starts and stops by PID."""
 
 from __future__ import annotations
 
@@ -34,7 +36,7 @@ def test_mavsdk_uploads_downloads_arms_starts_and_sees_progress_to_the_end():
     init = vehicles.InitialState(lat_deg=25.1855, lon_deg=-80.861, alt_m=200.0, heading_deg=90)
     spec = vehicles.spec.replace(vehicles.default_spec(7), initial=init)
     f = LocalFrame(init.lat_deg, init.lon_deg)
-    pts = [(0, 800), (800, 800), (800, 0)]
+    pts = [(-3000, -3000), (0, 800), (800, 800), (800, 0)]  # item 0: a stale home, replaced
     items = []
     for i, (n, e) in enumerate(pts):
         lat, lon = f.to_latlon(n, e)
@@ -43,7 +45,7 @@ def test_mavsdk_uploads_downloads_arms_starts_and_sees_progress_to_the_end():
                 seq=i,
                 frame=6,
                 command=16,
-                current=int(i == 0),
+                current=int(i == 1),
                 autocontinue=1,
                 param1=0,
                 param2=30.0,
@@ -64,9 +66,12 @@ def test_mavsdk_uploads_downloads_arms_starts_and_sees_progress_to_the_end():
             mr, act, tel = MissionRaw(system), Action(system), Telemetry(system)
             mr.upload_mission(items)
             got = mr.download_mission()
-            assert [(i.seq, i.command, i.x, i.y) for i in got] == [
-                (i.seq, i.command, i.x, i.y) for i in items
+            assert [(i.seq, i.command, i.x, i.y) for i in got[1:]] == [
+                (i.seq, i.command, i.x, i.y) for i in items[1:]
             ]
+            home = got[0]
+            assert (home.seq, home.command) == (0, 16)
+            assert abs(home.x - init.lat_deg * 1e7) <= 1 and abs(home.y - init.lon_deg * 1e7) <= 1
             done = threading.Event()
             progress: list[tuple[int, int]] = []
 
@@ -85,6 +90,10 @@ def test_mavsdk_uploads_downloads_arms_starts_and_sees_progress_to_the_end():
             while not mr.is_mission_finished() and time.monotonic() < deadline:
                 time.sleep(0.05)
             assert mr.is_mission_finished()
-            assert tel.flight_mode() == FlightMode.MISSION  # ArduPlane AUTO decoded by mavsdk
+            # ArduPlane at the end of its mission: "Mission complete, changing mode to RTL"
+            deadline = time.monotonic() + 5.0
+            while tel.flight_mode() != FlightMode.RETURN_TO_LAUNCH and time.monotonic() < deadline:
+                time.sleep(0.05)
+            assert tel.flight_mode() == FlightMode.RETURN_TO_LAUNCH
             assert proc.popen.poll() is None  # the vehicle is alive until we stop it
         assert proc.popen.returncode is not None

@@ -1,6 +1,7 @@
 """`gcs fly` end to end: the services plan, the gcs uploads over MAVLink UDP, the simulated
 aircraft fly, telemetry drives the tasks to Active then Completed; the recording verifies.
-05_AssignTasks is flown with MAVLink 2 signing on both ends, the demo without."""
+05_AssignTasks is flown on ArduPilot-dialect sims with MAVLink 2 signing on both ends and on
+PX4-dialect sims, every mission downloaded back and compared item by item; the demo without."""
 
 import shutil
 import subprocess
@@ -102,8 +103,10 @@ def test_assign_tasks_flown_signed_to_all_tasks_complete(tmp_path):
         log_path=str(log),
         rrd=str(tmp_path / "05.rrd"),
         signing_key=key_from_text("05 signing passphrase"),  # events on stderr: shown on failure
+        verify_upload=True,
     )
     _check_flight(station, ok, tmp_path / "05.rrd")
+    _check_dialect(station, "ArduPilot")
     (bridge,) = station.fleet.bridges
     assert bridge.stats.passed > 1000 and bridge.stats.signed > 100
     assert bridge.stats.rejected == {} and bridge.stats.unsignable == 0
@@ -114,6 +117,31 @@ def test_assign_tasks_flown_signed_to_all_tasks_complete(tmp_path):
     lines = log.read_text().splitlines()
     assert any('"afrl.cmasi.AirVehicleState"' in ln and '"from":"gcs"' in ln for ln in lines)
     assert any("uxas.messages.task.TaskComplete" in ln for ln in lines)
+
+
+def _check_dialect(station, autopilot: str) -> None:
+    """Every vehicle seen as ``autopilot``, every upload read back identical (the gcs warns of
+    any item that differs), and on ArduPilot the vehicle's home at item 0 ahead of the plan."""
+    out = flight_json(station)
+    assert {v["Autopilot"] for v in out["Vehicles"]} == {autopilot}
+    assert not [e for e in out["Events"] if "reads back otherwise" in e["text"]]
+    for vid in station.vehicles:
+        mission = station.fleet.vehicle(vid).mission
+        assert mission.home == (autopilot == "ArduPilot")
+        if mission.home:  # the vehicle's home (its launch point, in the sim) in MSL at item 0
+            first, track = mission.items[0], station.vehicles[vid].track
+            assert (first.command, first.frame) == (16, 5), first
+            assert abs(first.x * 1e-7 - track[0][1]) < 0.01, (first, track[0])
+
+
+@pytest.mark.timeout(400)
+def test_assign_tasks_flown_on_px4_dialect_sims_to_all_tasks_complete(tmp_path):
+    station, ok = fly_scenario(
+        load_scenario(ASSIGN), speedup=150, timeout_s=300, autopilot="px4", verify_upload=True
+    )
+    _check_flight(station, ok, None)
+    _check_dialect(station, "PX4")
+    assert len(station.progress.completed) == 5
 
 
 def _replan_scenario(tmp: Path) -> Path:

@@ -74,7 +74,7 @@ def test_the_signing_bridge_survives_random_and_mutated_datagrams():
 
     stats, signing, report, alive = run(body(), 80)
     assert alive and stats.errors == 0
-    assert report.items == 3
+    assert report.items == 4  # ArduPilot: home at 0, then the speed change and 2 waypoints
     rejected = sum(sum(c.values()) for c in stats.rejected.values())
     assert rejected + stats.bad > DATAGRAMS // 2  # most never got past the checks
     assert signing.bad_signature > 0 and signing.unsigned > 0

@@ -55,11 +55,12 @@ def test_a_refused_fence_names_the_vehicle_and_payload_items_go_up_with_the_rout
                 return v, report
 
     v, report = run(body(), 25)
-    # the payload items go up with the route (the sim accepts and passes over them)
-    assert report.dropped == []
-    assert [i.command for i in v.mission.items] == [178, 16, 1000, 16, 195]
-    assert v.mission.waypoint_of_seq == {0: 1, 1: 1, 2: 1, 3: 2, 4: 2}
-    assert v.mission.tasks_at(3) == [8]
+    # the payload items go up with the route (the sim accepts and passes over them), after the
+    # home item an ArduPilot (the test aircraft's autopilot) keeps at 0
+    assert report.dropped == [] and v.mission.home
+    assert [i.command for i in v.mission.items] == [16, 178, 16, 1000, 16, 195]
+    assert v.mission.waypoint_of_seq == {0: 1, 1: 1, 2: 1, 3: 1, 4: 2, 5: 2}
+    assert v.mission.tasks_at(4) == [8] and v.mission.tasks_at(0) == []
 
 
 @pytest.mark.timeout(30)
@@ -77,4 +78,4 @@ def test_udpout_to_the_vehicles_own_port(signing_key):
                 report = await fleet.fly(mission_command(9, [(0, 500)], [[]]), timeout_s=5)
                 return v.sysid, report.items, runner.vehicles[0].link.stats.rx_rejected
 
-    assert run(body(), 25) == (9, 2, 0)
+    assert run(body(), 25) == (9, 3, 0)  # home, DO_CHANGE_SPEED, the waypoint

@@ -90,7 +90,7 @@ def test_mission_and_fence_uploads_complete_at_30_percent_loss_each_way():
                     return reports, len(v.autopilot.mission), len(v.fence.zones), proxy.stats
 
     reports, items, zones_loaded, stats = run(body(), 110)
-    assert [r.items for r in reports] == [items] and items == 9
+    assert [r.items for r in reports] == [items] and items == 10  # the ArduPilot home + 9
     assert all(r.fence_items == 5 for r in reports) and zones_loaded == 2
     assert stats.down.dropped > 0 and stats.up.dropped > 0
     assert 0.25 < stats.down.dropped / stats.down.received < 0.35  # thousands: near 30 %

@@ -14,6 +14,9 @@ from services.geometry.frame import LocalFrame
 from services.messages import cmasi
 
 SPEEDUP = 40.0
+# the test aircraft are ArduPilots (the vehicles' default autopilot): the gcs writes their home
+# at item 0 and the plan from item 1 (gcs.autopilot_dialect.home_at_zero)
+HOME_ITEM = int(aircraft(0).autopilot == "ardupilot")
 BOX = [(0.0, 700.0), (600.0, 700.0), (600.0, 0.0), (0.0, 0.0)]
 TASKS = [[], [10], [10, 11], [11]]
 
@@ -48,6 +51,18 @@ def waypoint_track(states: list[cmasi.AirVehicleState]) -> list[tuple[int, list[
     return out
 
 
+def in_mission_until_the_end(states: list[cmasi.AirVehicleState], last_waypoint: int) -> int:
+    """Index of the first state in mission mode; from there every state is in mission mode until
+    the plan is flown out (an ArduPlane goes RTL once its mission is complete, a PX4 holds)."""
+    started = next(i for i, s in enumerate(states) if s.Mode == cmasi.NavigationMode.Waypoint)
+    after = states[started:]
+    left = next((i for i, s in enumerate(after) if s.Mode != cmasi.NavigationMode.Waypoint), None)
+    if left is not None:
+        assert all(s.CurrentWaypoint == last_waypoint for s in after[left:]), "left mission mode"
+        assert not after[left].AssociatedTasks
+    return started
+
+
 @pytest.mark.timeout(40)
 def test_upload_fence_and_mission_start_and_fly_it_with_current_waypoint_and_tasks():
     port = free_port()
@@ -68,16 +83,16 @@ def test_upload_fence_and_mission_start_and_fly_it_with_current_waypoint_and_tas
                 return v, report, fence, zones_loaded
 
     v, report, fence, zones_loaded = run(body(), 35)
-    # DO_CHANGE_SPEED (Number 1) + 4 NAV_WAYPOINTs; fence: 4 polygon vertices + 1 circle
-    assert (report.items, report.fence_items, report.replaced) == (5, 5, False)
+    # [home] + DO_CHANGE_SPEED (Number 1) + 4 NAV_WAYPOINTs; fence: 4 polygon vertices + 1 circle
+    assert (report.items, report.fence_items, report.replaced) == (5 + HOME_ITEM, 5, False)
+    assert v.mission.home == bool(HOME_ITEM) and v.assembler.autopilot_name == "ArduPilot"
     assert report.entity_id == 3 and report.command_id == 7 and report.seconds < 3.0
     assert len(fence) == 5 and zones_loaded == 2
     assert waypoint_track(states) == [(1, []), (2, [10]), (3, [10, 11]), (4, [11]), (4, [])]
     assert v.progress.waypoints_reached == [1, 2, 3, 4]
-    assert v.progress.current == v.progress.total == 5
+    assert v.progress.current == v.progress.total == 5 + HOME_ITEM
     flying_states = [s for s in states if s.CurrentWaypoint]
-    started = next(i for i, s in enumerate(states) if s.Mode == cmasi.NavigationMode.Waypoint)
-    assert {s.Mode for s in states[started:]} == {cmasi.NavigationMode.Waypoint}
+    in_mission_until_the_end(states, last_waypoint=4)
     assert {s.CurrentCommand for s in flying_states} == {7}
     times = [s.Time for s in states]
     assert all(b >= a for a, b in zip(times, times[1:], strict=False)) and times[-1] > times[0], (
@@ -115,7 +130,7 @@ def test_a_new_mission_command_replaces_the_mission_in_flight_without_a_gap():
 
     v, first, second, mark = run(body(), 35)
     assert not first.replaced and second.replaced
-    assert second.items == 4 and second.command_id == 2
+    assert second.items == 4 + HOME_ITEM and second.command_id == 2
     after = states[mark:]
     track = [k for k in waypoint_track(after) if k[0] != 0]
     new_part = [k for k in track if k[0] > 100]
@@ -123,8 +138,7 @@ def test_a_new_mission_command_replaces_the_mission_in_flight_without_a_gap():
     assert all(k[0] in (2, 3) for k in old_part), track  # the old mission, then only the new one
     assert new_part == [(101, [20]), (102, [20]), (103, [21]), (103, [])]
     # no gap: the vehicle stays in mission mode and reports on, every ~250 sim ms, throughout
-    started = next(i for i, s in enumerate(states) if s.Mode == cmasi.NavigationMode.Waypoint)
-    assert {s.Mode for s in states[started:]} == {cmasi.NavigationMode.Waypoint}
+    started = in_mission_until_the_end(states, last_waypoint=103)
     times = [s.Time for s in states[started:]]
     assert max(b - a for a, b in zip(times, times[1:], strict=False)) <= 600
     assert {s.CurrentCommand for s in after if s.CurrentWaypoint > 100} == {2}

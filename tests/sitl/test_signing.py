@@ -14,7 +14,8 @@ from gcs_link_support import aircraft, flying, free_port, mission_command, run, 
 from test_sim_client import Gcs, mavlink
 
 from gcs.link import Fleet, LinkError
-from sim.autopilot import MODE_LOITER, MODE_RTL
+from sim.dialects.ardupilot import PLANE_LOITER, PLANE_RTL
+from sim.modes import FlightMode
 from vehicles.signing import MessageSigner, key_from_text
 
 KEY = key_from_text("correct horse battery staple")
@@ -61,7 +62,8 @@ def test_right_key_flies_and_unsigned_or_wrongly_signed_telemetry_is_ignored():
                 return report, v, spoofed, missing.value, sim_link, fleet.bridges[0]
 
     report, v, spoofed, missing, sim_link, bridge = run(body(), 50)
-    assert report.items == 4 and v.progress.waypoints_reached == [1, 2, 3]
+    # 4 plan items, plus ArduPilot's home at seq 0 once the gcs writes it (gcs.autopilot_dialect)
+    assert report.items in (4, 5) and v.progress.waypoints_reached == [1, 2, 3]
     assert spoofed > 50
     assert states and all(s.ID == 1 for s in states)
     assert all(abs(s.Location.Latitude) > 1 for s in states)  # the spoofer claims (0, 0)
@@ -106,11 +108,11 @@ def test_an_unsigned_gcs_sees_a_signed_aircraft_but_cannot_upload_to_it():
                 with pytest.raises(LinkError) as refused:
                     await fleet.fly(mission_command(4, BOX, [[5], [5], [5]]), timeout_s=1)
                 sim = runner.vehicles[0]
-                return refused.value, sim.mission.lists[0], sim.autopilot.mode, sim.link
+                return refused.value, sim.autopilot.has_mission, sim.autopilot.mode, sim.link
 
     refused, mission, mode, link = run(body(), 50)
     assert "vehicle 4" in str(refused)
-    assert mission == [] and mode == MODE_LOITER
+    assert not mission and mode is FlightMode.LOITER
     assert link.signer.stats.unsigned > 5 and link.signer.stats.good == 0
     assert link.stats.rx_messages == 0  # nothing unsigned got past the check
 
@@ -149,41 +151,41 @@ def test_wrongly_signed_commands_and_uploads_are_ignored_and_rightly_signed_ones
     init = sim.spec.initial
     item = (6, 16, 0, 0, 0, 0, init.lat_deg + 0.01, init.lon_deg, 50.0)
     for msg in (
-        _mode_command(wrong, MODE_RTL),
+        _mode_command(wrong, PLANE_RTL),
         wrong.mission_count_encode(6, 1, 1, 0),
         wrong.mission_item_int_encode(6, 1, 0, *item[:2], 1, 1, *item[2:6], 0, 0, 50.0, 0),
         wrong.command_long_encode(6, 1, 300, 0, 0, 0, 0, 0, 0, 0, 0),  # MISSION_START
     ):
         gcs.send_raw(msg.pack(wrong))
     _settle(gcs)
-    assert sim.autopilot.mode == MODE_LOITER and sim.mission.lists[0] == []
+    assert sim.autopilot.mode is FlightMode.LOITER and not sim.autopilot.has_mission
     assert sim.link.signer.stats.bad_signature == 4
     assert not [m for m in gcs.log if m.get_type() in ("COMMAND_ACK", "MISSION_REQUEST_INT")]
     # the same, signed with the key: obeyed
     assert gcs.upload([item]) == mavlink.MAV_MISSION_ACCEPTED
-    assert gcs.command(MAV_CMD_DO_SET_MODE, MODE_FLAG, MODE_RTL) == mavlink.MAV_RESULT_ACCEPTED
-    assert len(sim.mission.lists[0]) == 1 and sim.autopilot.mode == MODE_RTL
+    assert gcs.command(MAV_CMD_DO_SET_MODE, MODE_FLAG, PLANE_RTL) == mavlink.MAV_RESULT_ACCEPTED
+    assert len(sim.mission.lists[0]) == 1 and sim.autopilot.mode is FlightMode.RTL
 
 
 @pytest.mark.timeout(60)
 def test_replayed_and_stale_commands_are_ignored(signed_sim):
     gcs, sim = signed_sim
-    rtl = _mode_command(gcs.mav, MODE_RTL).pack(gcs.mav)
+    rtl = _mode_command(gcs.mav, PLANE_RTL).pack(gcs.mav)
     gcs.send_raw(rtl)
-    assert gcs.wait("COMMAND_ACK", 3.0) is not None and sim.autopilot.mode == MODE_RTL
-    assert gcs.command(MAV_CMD_DO_SET_MODE, MODE_FLAG, MODE_LOITER) == mavlink.MAV_RESULT_ACCEPTED
-    assert sim.autopilot.mode == MODE_LOITER
+    assert gcs.wait("COMMAND_ACK", 3.0) is not None and sim.autopilot.mode is FlightMode.RTL
+    assert gcs.command(MAV_CMD_DO_SET_MODE, MODE_FLAG, PLANE_LOITER) == mavlink.MAV_RESULT_ACCEPTED
+    assert sim.autopilot.mode is FlightMode.LOITER
     gcs.send_raw(rtl)  # a captured, genuinely signed command, sent again
     _settle(gcs)
-    assert sim.autopilot.mode == MODE_LOITER and sim.link.signer.stats.replayed == 1
+    assert sim.autopilot.mode is FlightMode.LOITER and sim.link.signer.stats.replayed == 1
     # a new stream (another component) whose clock is two minutes behind
     stale = mavlink.MAVLink(None, 255, 191)
     MessageSigner(KEY, clock=lambda: time.time() - 120).install(stale)
-    gcs.send_raw(_mode_command(stale, MODE_RTL).pack(stale))
+    gcs.send_raw(_mode_command(stale, PLANE_RTL).pack(stale))
     _settle(gcs)
-    assert sim.autopilot.mode == MODE_LOITER and sim.link.signer.stats.stale == 1
+    assert sim.autopilot.mode is FlightMode.LOITER and sim.link.signer.stats.stale == 1
     # and the genuine client is not locked out by any of it
-    assert gcs.command(MAV_CMD_DO_SET_MODE, MODE_FLAG, MODE_RTL) == mavlink.MAV_RESULT_ACCEPTED
+    assert gcs.command(MAV_CMD_DO_SET_MODE, MODE_FLAG, PLANE_RTL) == mavlink.MAV_RESULT_ACCEPTED
 
 
 @pytest.mark.timeout(40)
@@ -201,7 +203,7 @@ def test_the_bridge_signs_only_for_its_own_mavsdk():
                 intruder = mavlink.MAVLink(None, 245, 190)
                 with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
                     for _ in range(5):
-                        cmd = _mode_command(intruder, MODE_RTL)
+                        cmd = _mode_command(intruder, PLANE_RTL)
                         cmd.target_system = 5
                         sock.sendto(cmd.pack(intruder), inner.getsockname())
                         await asyncio.sleep(0.1)
@@ -209,4 +211,4 @@ def test_the_bridge_signs_only_for_its_own_mavsdk():
                 return bridge.stats.foreign, runner.vehicles[0].autopilot.mode
 
     foreign, mode = run(body(), 30)
-    assert foreign == 5 and mode == MODE_LOITER
+    assert foreign == 5 and mode is FlightMode.LOITER

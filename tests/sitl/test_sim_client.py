@@ -161,12 +161,16 @@ def sim_and_gcs():
 @pytest.mark.timeout(60)
 def test_upload_then_download_round_trips_every_field(sim_and_gcs):
     runner, gcs = sim_and_gcs
-    init = runner.vehicles[0].spec.initial
+    v = runner.vehicles[0]
+    init = v.spec.initial
     items = square(6, init.lat_deg, init.lon_deg)
     assert gcs.upload(items) == mavlink.MAV_MISSION_ACCEPTED
     got = gcs.download()
     assert got is not None and len(got) == 4
-    for m, spec in zip(got, items, strict=True):
+    first = v.dialect.first_item  # 1 where item 0 is ArduPilot's home (sim.dialects)
+    if first:
+        assert (got[0].x, got[0].y) == (v.home_item().x, v.home_item().y)
+    for m, spec in zip(got[first:], items[first:], strict=True):
         assert (m.frame, m.command, m.param2) == (spec[0], spec[1], spec[3])
         assert m.x == int(round(spec[6] * 1e7)) and m.y == int(round(spec[7] * 1e7))
 

@@ -84,7 +84,9 @@ def test_timeout_mid_upload_keeps_the_old_mission(rig):
     assert m.type == mavlink.MAV_MISSION_OPERATION_CANCELLED
     assert 1.0 < time.monotonic() - t0 < 3.0
     got = gcs.download()
-    assert [(x.x, x.y) for x in got] == [(round(i[6] * 1e7), round(i[7] * 1e7)) for i in old]
+    first = v.dialect.first_item  # 1 where item 0 is ArduPilot's home (sim.dialects)
+    kept = [(round(i[6] * 1e7), round(i[7] * 1e7)) for i in old]
+    assert len(got) == 3 and [(x.x, x.y) for x in got][first:] == kept[first:]
 
 
 @pytest.mark.timeout(60)

@@ -1,6 +1,7 @@
-"""A square mission flown through the MAVLink endpoint by the pymavlink client: items reached in
-order, track through every acceptance radius, altitude and airspeed held on straight legs, then a
-loiter at the last waypoint."""
+"""A square mission flown through the MAVLink endpoint by the pymavlink client, on the ArduPilot
+dialect as ArduPlane keeps missions (item 0 home, never flown): items reached in order from 1,
+track through every acceptance radius, altitude and airspeed held on straight legs, then
+ArduPlane's end of mission: RTL, circling home (the square's last corner)."""
 
 from __future__ import annotations
 
@@ -25,7 +26,7 @@ def test_square_mission_flown_through_mavlink():
     spec = vehicles.default_spec(5)
     init = vehicles.InitialState(lat_deg=25.1855, lon_deg=-80.861, alt_m=300.0, heading_deg=0.0)
     spec = vehicles.spec.replace(spec, initial=init)
-    runner = SimRunner([spec], gcs_port=gcs.port, speedup=100.0)
+    runner = SimRunner([spec], gcs_port=gcs.port, speedup=100.0, ardupilot_home_at_zero=True)
     runner.start()
     try:
         _fly(gcs, init)
@@ -44,15 +45,16 @@ def _fly(gcs: Gcs, init: vehicles.InitialState) -> None:
     nan = float("nan")
     # Relative and absolute frames, a climb, and a speed change on the third leg.
     items = [
+        (0, 16, 0, 0, 0, 0, *ll(-SIDE, -SIDE), 0.0),  # item 0: home's slot, replaced on upload
         (6, 16, 0, RADIUS, 0, nan, *ll(SIDE, 0), 0.0),
         (6, 16, 0, RADIUS, 0, nan, *ll(SIDE, SIDE), 30.0),
         (6, 178, 0, 26.0, -1, 0, 0.0, 0.0, 0.0),
         (5, 16, 0, RADIUS, 0, nan, *ll(0, SIDE), init.alt_m + 30.0),
         (6, 16, 0, RADIUS, 0, nan, *ll(0, 0), 0.0),
     ]
-    wps = {0: (SIDE, 0.0), 1: (SIDE, SIDE), 3: (0.0, SIDE), 4: (0.0, 0.0)}
-    alt_cmd = {0: 300.0, 1: 330.0, 3: 330.0, 4: 300.0}
-    speed_cmd = {0: 22.0, 1: 22.0, 3: 26.0, 4: 26.0}
+    wps = {1: (SIDE, 0.0), 2: (SIDE, SIDE), 4: (0.0, SIDE), 5: (0.0, 0.0)}
+    alt_cmd = {1: 300.0, 2: 330.0, 4: 330.0, 5: 300.0}
+    speed_cmd = {1: 22.0, 2: 22.0, 4: 26.0, 5: 26.0}
     assert gcs.upload(items) == mavlink.MAV_MISSION_ACCEPTED
     # Position at 10 Hz sim so the track is dense enough to judge the acceptance radius.
     assert gcs.command(511, 33, 100_000) == mavlink.MAV_RESULT_ACCEPTED
@@ -77,18 +79,18 @@ def _fly(gcs: Gcs, init: vehicles.InitialState) -> None:
                 track.append((m.time_boot_ms, n, e, m.alt / 1000.0))
             elif kind == "VFR_HUD" and last_t:
                 speeds.append((last_t, m.airspeed))
-        if 4 in reached_at and last_t > reached_at[4] + 120_000:
+        if 5 in reached_at and last_t > reached_at[5] + 120_000:
             break
-    assert reached == [0, 1, 2, 3, 4]
+    assert reached == [1, 2, 3, 4, 5]
     hb = gcs.wait("HEARTBEAT")
-    assert hb.custom_mode == 10  # still AUTO, loitering at the end of the mission
+    assert hb.custom_mode == 11  # ArduPlane: "Mission complete, changing mode to RTL"
 
     for seq, (wn, we) in wps.items():
         closest = min(math.hypot(n - wn, e - we) for _, n, e, _ in track)
         assert closest <= RADIUS, f"waypoint {seq}: closest approach {closest:.1f} m"
 
     start = 0
-    for seq in (0, 1, 3, 4):
+    for seq in (1, 2, 4, 5):
         leg = [p for p in track if start + SETTLE_S * 1000 <= p[0] <= reached_at[seq] - 3000]
         assert len(leg) > 50, f"leg to {seq}: too few straight samples"
         worst_alt = max(abs(a - alt_cmd[seq]) for *_, a in leg)
@@ -98,8 +100,8 @@ def _fly(gcs: Gcs, init: vehicles.InitialState) -> None:
         assert worst_v <= 0.10, f"leg to {seq}: airspeed off by {100 * worst_v:.1f} %"
         start = reached_at[seq]
 
-    # After the last item: circling the last waypoint at the loiter radius.
-    late = [p for p in track if p[0] > reached_at[4] + 60_000]
+    # After the last item: RTL, circling home (the last corner) at the loiter radius.
+    late = [p for p in track if p[0] > reached_at[5] + 60_000]
     assert late, "no track after the mission ended"
     dists = [math.hypot(n, e) for _, n, e, _ in late]
     assert max(dists) < 300.0 and min(dists) > 100.0

@@ -207,3 +207,48 @@ def test_a_mission_the_vehicle_no_longer_reports_is_flagged_lost_once_it_was_flo
     a.feed("MISSION_CURRENT", dict(seq=5, total=5, mission_state=5))
     a.feed("MISSION_CURRENT", dict(seq=0, total=0, mission_state=1))
     assert not a.mission_lost  # a finished mission is not lost
+
+
+def test_energy_rate_of_a_slow_burn_has_no_rounding_sawtooth():
+    """A fuel tank lasting hours moves the whole-percent energy every few minutes: the rate comes
+    from the moments it changed, steady between them, not 0 most of the time with spikes."""
+    a = TelemetryAssembler(3)
+    true_rate = 0.0037  # percent per second
+    rates = []
+    for t_s in range(0, 3600, 2):
+        a.feed("SYS_STATUS", dict(battery_remaining=int(100.0 - true_rate * t_s)))
+        s = a.feed(
+            "GLOBAL_POSITION_INT",
+            dict(time_boot_ms=t_s * 1000, lat=0, lon=0, alt=0, relative_alt=0, vx=0, vy=0, vz=0),
+        )
+        if t_s > 900:
+            rates.append(s.ActualEnergyRate)
+    assert min(rates) == pytest.approx(true_rate, rel=0.05)
+    assert max(rates) == pytest.approx(true_rate, rel=0.05)
+
+
+@pytest.mark.parametrize(
+    ("autopilot", "custom_mode", "name"),
+    [
+        (3, 11, "RTL"),
+        (3, 26, "AUTOLAND"),
+        (12, 0x05040000, "AUTO.RTL"),
+        (12, 0x06040000, "AUTO.LAND"),
+    ],
+)
+def test_an_rtl_or_landing_the_autopilot_chose_holds_the_mission_start(
+    autopilot, custom_mode, name
+):
+    """A failsafe's RTL or landing is the autopilot's decision: the gcs uploads a new mission but
+    does not start it over that. ArduPlane's RTL at the end of a complete mission is not one."""
+    a = TelemetryAssembler(4)
+    hb = dict(autopilot=autopilot, base_mode=1 | 128, type=1)
+    a.feed("HEARTBEAT", dict(hb, custom_mode=custom_mode))
+    assert a.held_by_autopilot == name  # no mission yet: its own decision
+    a.set_mission(mission_items(command()))
+    assert a.held_by_autopilot == name  # mid-mission
+    a.feed("HEARTBEAT", dict(hb, custom_mode=10 if autopilot == 3 else 0x04040000))
+    assert a.held_by_autopilot == ""  # flying the mission
+    a.progress.finished = True  # the mission complete, then the autopilot's own end of it
+    a.feed("HEARTBEAT", dict(hb, custom_mode=custom_mode))
+    assert a.held_by_autopilot == ""

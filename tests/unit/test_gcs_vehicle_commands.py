@@ -453,6 +453,9 @@ def test_the_flight_json_has_events_tasks_active_and_on_task(tmp_path):
     lost = next(e for e in events if "link lost" in e["text"])
     assert lost["vehicle"] == 2 and lost["level"] == "WARNING" and lost["t_ms"] == 3500
     assert {"TasksCompleted", "Vehicles", "AutomationResponses"} <= set(out)
+    # per vehicle, additive: its autopilot and last mode ("" for a link with no HEARTBEAT yet)
+    assert all({"Autopilot", "Mode", "ID", "Track"} <= set(v) for v in out["Vehicles"])
+    assert {(v["Autopilot"], v["Mode"]) for v in out["Vehicles"]} == {("", "")}
 
 
 def test_a_standing_task_lets_the_flight_finish_once_active_for_the_standing_time(tmp_path):

@@ -23,7 +23,7 @@ sys.path.insert(0, str(_HERE.parent.parent))
 
 import vehicles  # noqa: E402
 from sim import items as it  # noqa: E402
-from sim.autopilot import MODE_AUTO  # noqa: E402
+from sim.modes import FlightMode  # noqa: E402
 from sim.runner import SimRunner  # noqa: E402
 from sim.vehicle import SimVehicle  # noqa: E402
 
@@ -41,8 +41,8 @@ def _spec(i: int, lat: float = 25.1855, lon: float = -80.861) -> vehicles.Vehicl
 
 
 def _square(v: SimVehicle, side: float) -> list[it.Item]:
-    out = []
-    for seq, (n, e) in enumerate([(side, 0), (side, side), (0, side), (0, 0)] * 3):
+    out = [v.home_item()] if v.dialect.home_at_zero else []  # ArduPilot: item 0 is home
+    for seq, (n, e) in enumerate([(side, 0), (side, side), (0, side), (0, 0)] * 3, len(out)):
         lat, lon = v.frame.to_latlon(n, e)
         out.append(
             it.Item(
@@ -60,7 +60,7 @@ def speed(n_aircraft: int, sim_seconds: float) -> float:
     )
     for v in runner.vehicles:
         v.autopilot.set_mission(_square(v, 2000))
-        v.autopilot.set_mode(MODE_AUTO)
+        v.autopilot.set_mode(FlightMode.AUTO)
     runner.run_until(duration=sim_seconds)
     factor = runner.sim_time / runner.wall_time
     sent = sum(v.link.stats.tx_messages for v in runner.vehicles)
@@ -78,7 +78,7 @@ def crosstrack(sim_seconds: float) -> tuple[float, float]:
     sink = _sink()
     v = SimVehicle(_spec(0), gcs_port=sink.getsockname()[1])
     v.autopilot.set_mission(_square(v, 2000))
-    v.autopilot.set_mode(MODE_AUTO)
+    v.autopilot.set_mode(FlightMode.AUTO)
     errors: list[float] = []
     seq, since = -1, 0.0
     while v.sim_time < sim_seconds:

@@ -4,7 +4,9 @@ whole gcs, in calm air and in a steady wind of 5 and 10 m/s, all in one run.
     tools/run python -m tools.bench.wind [--from-deg 0] [--speeds 0,5,10] [--speedup 150]
 
 For each wind speed: whether every task completed, the scenario time at which the last one did,
-and the cross-track error on straight legs (mean and max), with their ratios against calm air.
+and the cross-track error on straight legs (mean and max), with their ratios against calm air;
+then, for a ground start at the same wind speeds (tools/bench/takeoff.py), the time from arming
+to the first plan waypoint, the take-off roll, the touchdown sink rate and where it stopped.
 The cross-track error is measured from the telemetry track the gcs recorded (GLOBAL_POSITION_INT)
 against the uploaded waypoints: each leg is followed in flight order (the next one begins once
 the track has passed the end of the current one, as the autopilot switches) and only its
@@ -26,6 +28,7 @@ ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
 from tools.bench.fly import fly_assign  # noqa: E402
+from tools.bench.takeoff import ground_start_figures, print_figures  # noqa: E402
 
 #: The straight part of a leg starts this far along it: a 180-degree turn at the 20-degree bank
 #: limit has a radius of ~135 m in calm air and ~290 m flying downwind in 10 m/s (radius goes
@@ -147,6 +150,17 @@ def main(argv: list[str] | None = None) -> int:
             f"{r.tasks_done_s / ref.tasks_done_s:>6.2f} {r.xt_mean / ref.xt_mean:>6.2f} "
             f"{r.xt_max / ref.xt_max:>6.2f} {r.wall_s:>6.0f}"
         )
+    print(
+        f"\nground start (take-off roll, plan, landing at the launch point), wind from "
+        f"{args.from_deg:g} deg, both autopilots:"
+    )
+    print_figures(
+        [
+            ground_start_figures(autopilot, (args.from_deg, float(s)))
+            for autopilot in ("ardupilot", "px4")
+            for s in args.speeds.split(",")
+        ]
+    )
     return 0 if all(r.ok for r in runs) else 1
 
 
