@@ -74,6 +74,7 @@ class TelemetryAssembler:
         self.custom_mode = 0
         self.vehicle_type = MAV_TYPE_FIXED_WING
         self.heartbeat_seen = False
+        self.heartbeats = 0  # the autopilot's HEARTBEATs so far
         self.home: dict = {}  # the last HOME_POSITION (#242)
         self.landed_state = 0  # EXTENDED_SYS_STATE (#245) MAV_LANDED_STATE; 0: not heard
         self._attitude: dict = {}
@@ -158,6 +159,7 @@ class TelemetryAssembler:
             self._wind = fields
         elif name == "HEARTBEAT":
             if component_id == MAV_COMP_ID_AUTOPILOT1:
+                self.heartbeats += 1
                 self.autopilot = int(fields.get("autopilot", 0))
                 self.base_mode = int(fields.get("base_mode", 0))
                 self.custom_mode = int(fields.get("custom_mode", 0))

@@ -212,7 +212,8 @@ class VehicleLink:
         start when it is not flying a mission yet; a vehicle already in mission mode switches to
         the new list at its first item with no stop in between. A vehicle its autopilot is
         taking home or down (TelemetryAssembler.held_by_autopilot) gets the mission but is not
-        started, unless ``respect_autopilot`` is False (the gcs's own landing mission)."""
+        started; with ``respect_autopilot`` False (the gcs's own landing mission) it is started
+        in every case."""
         if not mission.items:
             raise LinkError(f"{self.name}: MissionCommand {mission.command_id} has no items")
         held = self.assembler.held_by_autopilot if respect_autopilot else ""
@@ -249,7 +250,7 @@ class VehicleLink:
         replaced = self.assembler.in_mission_mode
         if held:
             pass  # uploaded, so the plan is there once the operator takes over; not started
-        elif replaced:
+        elif replaced and respect_autopilot:
             # the first flown item: 1 after ArduPilot's home (its set-current 0 would restart
             # the mission at 1 anyway, AP_Mission::set_current_cmd), 0 on PX4
             first = mission.first_seq
@@ -258,7 +259,12 @@ class VehicleLink:
                 lambda: self._mission_raw.set_current_mission_item(first),
                 timeout_s,
             )
+            if not await self._mission_mode_after(self.assembler.heartbeats, MODE_WAIT_S):
+                # its last mission ended (ArduPlane: in RTL) as this one went up: start it
+                await self.start(timeout_s)
         else:
+            # the gcs's own mission (a landing) is started whatever mode the last HEARTBEAT
+            # showed: ArduPlane may have just ended the last one in RTL
             await self.start(timeout_s)
         report = UploadReport(
             entity_id=self.entity_id,
@@ -334,6 +340,14 @@ class VehicleLink:
                 f"{a.mode_name} (custom_mode {a.custom_mode}, {a.autopilot_name}), "
                 "not a mission mode"
             )
+
+    async def _mission_mode_after(self, heartbeats: int, seconds: float) -> bool:
+        """Whether the first HEARTBEAT after the ``heartbeats``-th shows a mission mode (True
+        if none comes within ``seconds``: nothing says otherwise)."""
+        deadline = time.monotonic() + seconds
+        while self.assembler.heartbeats <= heartbeats and time.monotonic() < deadline:
+            await asyncio.sleep(0.01)
+        return self.assembler.heartbeats <= heartbeats or self.assembler.in_mission_mode
 
     async def _wait_mission_mode(self, seconds: float) -> bool:
         return await self._until(lambda: self.assembler.in_mission_mode, seconds)

@@ -245,7 +245,7 @@ class FakeLink:
         self.vid = vid
         self.flown, self.commands = [], []
 
-    async def fly(self, mission, fence=None):
+    async def fly(self, mission, fence=None, respect_autopilot=True):
         self.flown.append(mission)
         return SimpleNamespace(items=len(mission.items), dropped=[])
 
