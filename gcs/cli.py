@@ -7,6 +7,7 @@ import json
 import sys
 from pathlib import Path
 
+from gcs.bus_log_file import open_log_writer
 from gcs.cli_options import (
     autopilot_option,
     diagram_option,
@@ -37,7 +38,7 @@ def _open_out(path: str | None, what: str):
     if path is None:
         return None
     try:
-        return open(path, "w", encoding="utf-8")  # noqa: SIM115 - closed by the caller
+        return open_log_writer(path)  # plain, or compressed as its name says; caller closes
     except OSError as exc:
         raise CliError(f"{what} {path}: cannot write: {exc.strerror or exc}") from None
 
@@ -109,7 +110,18 @@ def cmd_plan(args: argparse.Namespace) -> int:
         print(f"ran to t = {bus.clock.now_ms()} ms; bus messages by type:")
         for name, n in sorted(record.counts.items()):
             print(f"  {n:6d}  {name}")
-    return 0
+    return report_faults(bus, "gcs plan")
+
+
+def report_faults(bus: Bus, command: str) -> int:
+    """A service that raised did not finish its part of the plan: one stderr line per fault
+    naming the service, what it was handling and the error, and exit status 1 (0 if none)."""
+    for fault in bus.faults:
+        print(
+            f"{command}: error: service {fault.service} failed on {fault.what}: {fault.error}",
+            file=sys.stderr,
+        )
+    return 1 if bus.faults else 0
 
 
 def cmd_replay(args: argparse.Namespace) -> int:

@@ -9,7 +9,8 @@ import socket
 import sys
 from pathlib import Path
 
-from gcs.cli import load_and_warn, report_diagrams
+from gcs.bus_log_file import open_log_writer
+from gcs.cli import load_and_warn, report_diagrams, report_faults
 from gcs.scenario_vehicles import sim_specs
 from gcs.station import Station, min_clearance_m
 from services.messages import cmasi
@@ -135,7 +136,7 @@ def fly_scenario(
         from gcs.network.lmcp_server import listen
 
         station_class, extra = ServedStation, {"server_socket": listen(lmcp_server)}
-    log = open(log_path, "w", encoding="utf-8") if log_path else None  # noqa: SIM115
+    log = open_log_writer(log_path) if log_path else None
     viz = _open_viz(rrd, spawn, serve)
     say = (lambda _text: None) if quiet else None
     try:
@@ -191,7 +192,8 @@ def report(station: Station, ok: bool, as_json: bool) -> int:
         print(
             f"tasks completed: {done}/{total}{standing}" + ("" if ok else " (not all: see above)")
         )
-    return 0 if ok else 1
+    failed = report_faults(station.bus, "gcs")  # a service that raised: named on stderr
+    return 0 if ok and not failed else 1
 
 
 def run_fly(args) -> int:

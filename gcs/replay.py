@@ -25,6 +25,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from gcs.bus_log_file import LogFileError, read_log_text
 from gcs.plan_record import PlanRecord
 from services.assignment.service import SEARCH_CUTS, AssignmentTreeBranchBoundService, parse_cuts
 from services.bus import BROADCAST, Bus
@@ -56,14 +57,13 @@ class LogLine:
 
 
 def read_log(path: str | Path) -> list[LogLine]:
-    """Parse every line of a bus log; a bad one is a ReplayError naming file and line number."""
+    """Parse every line of a bus log (plain, .gz or .zst); a bad one is a ReplayError naming
+    file and line number."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as exc:
-        raise ReplayError(f"{p}: cannot read: {exc.strerror or exc}") from None
-    except UnicodeDecodeError as exc:
-        raise ReplayError(f"{p}: not UTF-8 text: {exc.reason}") from None
+        text = read_log_text(p)  # plain, gzip or Zstandard
+    except LogFileError as exc:
+        raise ReplayError(str(exc)) from None
     out = []
     for number, raw in enumerate(text.splitlines(), start=1):
         if not raw.strip():

@@ -17,6 +17,7 @@ import sys
 import time
 from collections.abc import Callable
 
+from gcs.bus_log_file import open_log_writer
 from gcs.cli import CliError, load_and_warn
 from gcs.flight_record import EventLog
 from gcs.network.bridge import BRIDGE_TYPES, Bridge, BridgeOptions
@@ -180,7 +181,7 @@ def run_cfg(args: argparse.Namespace) -> int:
     if scenario.kind != "cfg":
         raise CliError(f"{args.cfg}: gcs run needs an OpenUxAS cfg file (a <UxAS> root element)")
     try:
-        log = open(args.log, "w", encoding="utf-8") if args.log else None  # noqa: SIM115
+        log = open_log_writer(args.log) if args.log else None
     except OSError as exc:
         raise CliError(f"--log {args.log}: cannot write: {exc.strerror or exc}") from None
     options = BridgeOptions(bind_address=args.bind_address, network_device=args.network_device)

@@ -229,3 +229,37 @@ def test_gcs_telemetry_lines_are_inputs_too(planned_folder, tmp_path, capsys):
     assert sum(1 for x in read_log(flown) if x.sender == "gcs") == 2
     code, out = _replay_json(capsys, str(flown))
     assert code == 0 and out["AutomationResponses"] == responses
+
+
+@pytest.mark.parametrize("suffix", [".jsonl.gz", ".jsonl.zst"])
+def test_a_compressed_log_holds_the_same_lines_and_replays_exactly(
+    planned, deterministic_cfg, tmp_path, capsys, suffix
+):
+    """`--log FILE.jsonl.gz` / `.zst` writes the same JSON lines compressed (the name decides),
+    and replay reads it (its first bytes decide) to the same AutomationResponses."""
+    plain, responses = planned
+    packed = tmp_path / f"bus{suffix}"
+    assert _plan(deterministic_cfg, packed) == responses
+    raw = packed.read_bytes()
+    assert raw[:2] == b"\x1f\x8b" if suffix.endswith(".gz") else raw[:4] == b"\x28\xb5\x2f\xfd"
+    assert len(raw) * 5 < plain.stat().st_size  # JSON lines compress many times over
+    assert [ln.msg for ln in read_log(packed)] == [ln.msg for ln in read_log(plain)]
+    code, out = _replay_json(capsys, str(packed), "--scenario", str(deterministic_cfg))
+    assert code == 0 and out["Reproduced"] is True and out["AutomationResponses"] == responses
+    renamed = tmp_path / "bus.jsonl"  # a compressed log under a plain name still reads
+    renamed.write_bytes(raw)
+    assert len(read_log(renamed)) == len(read_log(plain))
+
+
+def test_a_damaged_compressed_log_is_one_line_error(planned, tmp_path, capsys):
+    log, _ = planned
+    from gcs.bus_log_file import open_log_writer
+
+    packed = tmp_path / "bus.jsonl.zst"
+    with open_log_writer(packed) as out:
+        out.write(log.read_text())
+    cut = tmp_path / "cut.jsonl.zst"
+    cut.write_bytes(packed.read_bytes()[: packed.stat().st_size // 2])
+    assert main(["replay", str(cut)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "cut.jsonl.zst" in err

@@ -160,3 +160,22 @@ def test_usage_errors_are_one_line_exit_2(capsys):
 def test_unwritable_log_file_is_an_error(tmp_path, capsys):
     assert main(["plan", str(ASSIGN), "--log", str(tmp_path / "no/such/dir/x.jsonl")]) == 2
     assert "cannot write" in capsys.readouterr().err
+
+
+def test_a_service_that_could_not_finish_makes_gcs_plan_fail_with_one_line(monkeypatch, capsys):
+    """A plan a service could not finish (here: the RouteAggregator out of memory, as a
+    20 x 200 plan once ended) is not an empty plan with exit 0: exit 1 and one stderr line
+    naming the service and the error."""
+    from services.routing.aggregator import RouteAggregatorService
+
+    def out_of_memory(self, req) -> None:
+        raise MemoryError("cannot allocate the cost matrix")
+
+    monkeypatch.setattr(RouteAggregatorService, "_on_unique_request", out_of_memory)
+    assert main(["plan", str(ASSIGN), "--json"]) == 1
+    captured = capsys.readouterr()
+    errors = [ln for ln in captured.err.splitlines() if "error:" in ln]
+    assert len(errors) == 1, captured.err
+    assert "RouteAggregator" in errors[0] and "MemoryError" in errors[0], errors[0]
+    assert "cannot allocate the cost matrix" in errors[0]
+    json.loads(captured.out)  # what was planned is still printed
