@@ -69,16 +69,23 @@ class Params:
         return True
 
 
-def default_params(
-    sysid: int,
-    cruise: float,
-    min_speed: float,
-    max_speed: float,
-    max_bank_deg: float,
-    loiter_radius: float,
-    speedup: float,
-) -> Params:
+@dataclass(frozen=True)
+class Airframe:
+    """What one aircraft's parameter table is built from, whichever autopilot names it."""
+
+    sysid: int
+    cruise: float  # m/s
+    min_speed: float
+    max_speed: float
+    max_bank_deg: float
+    loiter_radius: float  # m
+    speedup: float  # sim time per wall time, 0 unpaced
+
+
+def default_params(a: Airframe) -> Params:
     """The ArduPlane parameter set of one simulated aircraft."""
+    sysid, cruise, min_speed, max_speed = a.sysid, a.cruise, a.min_speed, a.max_speed
+    max_bank_deg, loiter_radius, speedup = a.max_bank_deg, a.loiter_radius, a.speedup
     return Params(
         {
             "SYSID_THISMAV": Param(sysid, 1, 250, read_only=True, doc="MAVLink system id"),

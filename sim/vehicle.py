@@ -20,6 +20,7 @@ from sim.fence import Fence, check_list
 from sim.geo import LocalFrame, turn_radius
 from sim.link import Link
 from sim.mission_server import MissionServer
+from sim.params import Airframe
 from sim.wind import Wind
 from vehicles import VehicleSpec
 
@@ -73,13 +74,15 @@ class SimVehicle:
         radius = math.ceil(1.25 * turn_radius(spec.cruise_speed_mps, spec.max_bank_deg))
         self.dialect = dialect or dialect_for(spec.autopilot)
         self.params = self.dialect.params(
-            self.sysid,
-            spec.cruise_speed_mps,
-            spec.min_speed_mps,
-            spec.max_speed_mps,
-            spec.max_bank_deg,
-            float(radius),
-            speedup,
+            Airframe(
+                self.sysid,
+                spec.cruise_speed_mps,
+                spec.min_speed_mps,
+                spec.max_speed_mps,
+                spec.max_bank_deg,
+                float(radius),
+                speedup,
+            )
         )
         ctl = Controller(
             self.fdm.trim_elevator, self.fdm.trim_throttle, spec.max_climb_mps, Gains()

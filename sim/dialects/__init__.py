@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 from sim import items as it
 from sim.modes import FlightMode
-from sim.params import Params
+from sim.params import Airframe, Params
 
 #: ArduPilot's home-at-item-0 convention, on by default as on a real ArduPilot (and the gcs writes
 #: home at seq 0 for it). False keeps the sim's earlier conventions (item 0 flown, no home item,
@@ -91,16 +91,7 @@ class Dialect(ABC):
 
     # ---- parameters ----------------------------------------------------------------------------
     @abstractmethod
-    def params(
-        self,
-        sysid: int,
-        cruise: float,
-        min_speed: float,
-        max_speed: float,
-        max_bank_deg: float,
-        loiter_radius: float,
-        speedup: float,
-    ) -> Params:
+    def params(self, airframe: Airframe) -> Params:
         """The parameter table, with this autopilot's names."""
 
     def setting(self, params: Params, key: str) -> float:

@@ -45,7 +45,7 @@ from sim.dialects import (
 )
 from sim.link import mavlink
 from sim.modes import FlightMode
-from sim.params import Params, default_params
+from sim.params import Airframe, Params, default_params
 
 MAV_AUTOPILOT_ARDUPILOTMEGA = 3
 PLANE_MANUAL, PLANE_CIRCLE, PLANE_AUTO, PLANE_RTL = 0, 1, 10, 11
@@ -129,19 +129,8 @@ class ArduPilotDialect(Dialect):
         return _NAMES.get(_ENCODE[mode], mode.value)
 
     # ---- parameters ----------------------------------------------------------------------------
-    def params(
-        self,
-        sysid: int,
-        cruise: float,
-        min_speed: float,
-        max_speed: float,
-        max_bank_deg: float,
-        loiter_radius: float,
-        speedup: float,
-    ) -> Params:
-        return default_params(
-            sysid, cruise, min_speed, max_speed, max_bank_deg, loiter_radius, speedup
-        )
+    def params(self, airframe: Airframe) -> Params:
+        return default_params(airframe)
 
     def rtl_altitude(self, params: Params, home_alt: float, alt: float) -> float:
         rel = params["RTL_ALTITUDE"]  # metres above home; -1 = return at the current altitude

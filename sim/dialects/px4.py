@@ -39,7 +39,7 @@ from sim.dialects import (
 )
 from sim.link import mavlink
 from sim.modes import FlightMode
-from sim.params import Param, Params
+from sim.params import Airframe, Param, Params
 
 MAV_AUTOPILOT_PX4 = 12
 MAIN_MANUAL, MAIN_ALTCTL, MAIN_POSCTL, MAIN_AUTO = 1, 2, 3, 4
@@ -135,16 +135,10 @@ class Px4Dialect(Dialect):
         return "MANUAL" if main == MAIN_MANUAL else f"AUTO.{_SUB_NAMES[sub]}"
 
     # ---- parameters ----------------------------------------------------------------------------
-    def params(
-        self,
-        sysid: int,
-        cruise: float,
-        min_speed: float,
-        max_speed: float,
-        max_bank_deg: float,
-        loiter_radius: float,
-        speedup: float,
-    ) -> Params:
+    def params(self, airframe: Airframe) -> Params:
+        a = airframe
+        sysid, cruise, min_speed, max_speed = a.sysid, a.cruise, a.min_speed, a.max_speed
+        max_bank_deg, loiter_radius, speedup = a.max_bank_deg, a.loiter_radius, a.speedup
         return Params(
             {
                 "MAV_SYS_ID": Param(sysid, 1, 250, read_only=True, doc="MAVLink system id"),
