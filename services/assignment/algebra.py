@@ -121,6 +121,21 @@ def substitute(node: Node, replace: Callable[[Atom], Node]) -> Node:
     return Op(node.kind, tuple(substitute(c, replace) for c in node.children), node.position)
 
 
+def drop_alternatives(node: Node, drop: Callable[[Atom], bool]) -> Node:
+    """A copy of ``node`` without the atoms ``drop`` picks that are children of a choice
+    (``+``) with at least one child that stays; a choice all of whose children would go, and
+    every atom outside a choice, stay as they are (so an impossible formula stays impossible,
+    with its reasons)."""
+    if isinstance(node, Atom):
+        return node
+    children = tuple(drop_alternatives(c, drop) for c in node.children)
+    if node.kind == ALT:
+        kept = tuple(c for c in children if not (isinstance(c, Atom) and drop(c)))
+        if kept:
+            children = kept
+    return Op(node.kind, children, node.position)
+
+
 def to_text(node: Node) -> str:
     """The formula back as text, in the spelling the original produces."""
     if isinstance(node, Atom):

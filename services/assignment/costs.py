@@ -6,7 +6,9 @@ instance's dict in the search's inner loop; ``None`` marks a leg with no route.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+
+import numpy as np
 
 from services.assignment.problem import START, Instance
 
@@ -20,6 +22,27 @@ def cost_function(name: str) -> str:
     return CUMULATIVE if name.strip().upper() == CUMULATIVE else MINMAX
 
 
+def _legs_of_dict(inst: Instance) -> Iterator[tuple[int, int, int, int]]:
+    """``(vehicle position, from row, to, ms)`` of the instance's travel dict."""
+    n = len(inst.options)
+    vindex = {v: vi for vi, v in enumerate(inst.vehicles)}
+    for (v, frm, k), t in inst.travel.items():
+        vi = vindex.get(v)
+        if vi is not None:
+            yield vi, n if frm == START else frm, k, t
+
+
+def _legs_of_tables(tables: Sequence, n: int) -> Iterator[tuple[int, int, int, int]]:
+    """The same from per-vehicle dense tables (``-1``: no leg), a vehicle's start last."""
+    for vi, tab in enumerate(tables):
+        options = tab.options.tolist()
+        frm_of = [*options, n]  # table row -> Tables row
+        times = tab.times
+        rows, cols = np.nonzero(times >= 0)
+        for i, j, t in zip(rows.tolist(), cols.tolist(), times[rows, cols].tolist(), strict=True):
+            yield vi, frm_of[i], options[j], t
+
+
 class Tables:
     """``tt[v][frm][k]`` travel (``frm == n`` is the start), ``cost[k]``, eligibility, minima."""
 
@@ -30,25 +53,29 @@ class Tables:
         self.n = n = len(inst.options)
         self.start = n
         self.cost = [o.cost for o in inst.options]
-        self.tt: list[list[list[int | None]]] = []
-        for v in inst.vehicles:
-            rows: list[list[int | None]] = [[None] * n for _ in range(n + 1)]
-            for k, o in enumerate(inst.options):
-                if not o.allows(v):
-                    continue
-                for frm in range(-1, n):
-                    t = inst.travel.get((v, frm, k))
-                    if t is not None and frm != k:
-                        rows[n if frm == START else frm][k] = t
-            self.tt.append(rows)
+        # from the instance's per-vehicle tables when it has them (not n^2 x V lookups), else
+        # one pass over the travel entries; the minima are taken on the way. A row stays the
+        # shared all-None row until a leg from it exists (areas of other vehicles never get
+        # one), which saves most of the memory on big fleets
+        no_legs: list[int | None] = [None] * n
+        self.tt: list[list[list[int | None]]] = [[no_legs] * (n + 1) for _ in inst.vehicles]
+        into = [[INF] * n for _ in inst.vehicles]
+        allowed = [[o.allows(v) for o in inst.options] for v in inst.vehicles]
+        tables = getattr(inst, "travel_rows", None)
+        legs = _legs_of_tables(tables, n) if tables is not None else _legs_of_dict(inst)
+        for vi, f, k, t in legs:
+            if f == k or not allowed[vi][k]:
+                continue
+            row = self.tt[vi][f]
+            if row is no_legs:
+                row = self.tt[vi][f] = [None] * n
+            row[k] = t
+            if t < into[vi][k]:
+                into[vi][k] = t
         # least time a vehicle can add by doing k (travel in from anywhere, plus on-task time)
-        self.inmin: list[list[float]] = []
-        for vi in range(self.V):
-            row = []
-            for k in range(n):
-                ins = [r[k] for r in self.tt[vi] if r[k] is not None]
-                row.append(min(ins) + self.cost[k] if ins else INF)
-            self.inmin.append(row)
+        self.inmin: list[list[float]] = [
+            [m + c for m, c in zip(row, self.cost, strict=True)] for row in into
+        ]
         self.incmin: list[float] = [
             min((self.inmin[vi][k] for vi in range(self.V)), default=INF) for k in range(n)
         ]

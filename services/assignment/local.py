@@ -1,17 +1,29 @@
 """Local search on complete assignments, and turning per-vehicle routes into a valid trace.
 
-Branch and bound prunes only as well as its incumbent is good; polishing every new incumbent with
-relocate / swap / option-switch moves gives it a much better one early. A move is kept only if
-the result still satisfies the process algebra, which :func:`trace` decides.
+Branch and bound prunes only as well as its incumbent is good; polishing every new incumbent
+gives it a much better one early, and the iterated local search of :mod:`local_ils` descends
+with the same moves (:mod:`local_moves`). A move is kept only if the result still satisfies the
+process algebra, which :func:`trace` decides.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import heapq
+from collections import deque
+from collections.abc import Callable, Iterable
 
-from services.assignment.costs import INF, Tables
+from services.assignment.costs import INF, MINMAX, Tables
+from services.assignment.local_moves import (
+    Change,
+    or_opt_at,
+    relocate_at,
+    swap_at,
+    two_opt_at,
+    two_opt_star_at,
+)
 
 Routes = list[list[int]]
+_NEAR = 12  # neighbours per option next to which insertions are tried
 
 
 def trace(tb: Tables, routes: Routes) -> list[tuple[int, int]] | None:
@@ -52,215 +64,188 @@ def trace(tb: Tables, routes: Routes) -> list[tuple[int, int]] | None:
     return out if not formula.next(x) else None
 
 
-class LocalSearch:
-    """First-improvement descent on the lexicographic score (objective, other function)."""
+def _around(route: list[int], i: int) -> tuple[int | None, int | None]:
+    return (route[i - 1] if i else None, route[i + 1] if i + 1 < len(route) else None)
 
-    def __init__(self, tb: Tables, out_of_time: Callable[[], bool]):
+
+class LocalSearch:
+    """First-improvement descent on the lexicographic score (objective, other function).
+
+    Holds what the moves of :mod:`services.assignment.local_moves` share: the alternatives of
+    each option per vehicle, each option's nearest neighbours per vehicle (insertions are tried
+    next to those only: a granular neighbourhood, so a pass grows ~linearly with the instance),
+    and the scoring of a change to one or two routes."""
+
+    def __init__(self, tb: Tables, out_of_time: Callable[[], bool], neighbours: int = _NEAR):
         self.tb = tb
         self.out_of_time = out_of_time
+        self.minmax = tb.function == MINMAX
         self.alts = [tb.inst.formula.alternatives(k) for k in range(tb.n)]
         self.check = not tb.inst.formula.order_free
+        self.deep = True  # False: relocate and swap only (a cheaper descent)
+        # or-opt in the descent: off by default, as on the benchmark families (tools/bench/
+        # assignment.py) it cost more search time than it won at the default budgets
+        self.chains = False
+        self.k_near = neighbours
+        self._near: dict[tuple[int, int], frozenset[int]] = {}
+        self._rest_of: list[float] | None = None  # rest(): the finishes its cache is for
+        self._rest_key: list[float] = []
+        self._top: list[int] = []
+        self._sum = 0.0
+        # per option and vehicle: the alternatives it may do, the one standing in for the option
+        # (itself if allowed, e.g. a line; else the vehicle's own, e.g. an area pass; -1 none)
+        # and the one flown the other way (a line's reverse)
+        self.variants = [
+            [[s for s in self.alts[k] if tb.inmin[vi][s] != INF] for vi in range(tb.V)]
+            for k in range(tb.n)
+        ]
+        self.same = [
+            [k if k in vs else (vs[0] if vs else -1) for vs in self.variants[k]]
+            for k in range(tb.n)
+        ]
+        self.reverse = [
+            [
+                (vs[1] if vs[0] == k else vs[0]) if len(vs) == 2 else same
+                for vs, same in zip(self.variants[k], self.same[k], strict=True)
+            ]
+            for k in range(tb.n)
+        ]
 
-    def improve(self, routes: Routes) -> Routes:
+    def improve(
+        self, routes: Routes, focus: Iterable[int] | None = None, sweep: bool = False
+    ) -> Routes:
+        """Descend until no move improves or time is up.
+
+        Options are looked at from a queue (don't-look bits): each in turn tries relocate, swap
+        and (if ``deep``) or-opt; a change queues the options whose neighbours it changed.
+        When the queue is empty, 2-opt on each changed route and 2-opt* on each pair with a
+        changed route may queue more. ``focus`` (default: all) are the options queued, e.g.
+        those a perturbation moved. A change can make moves elsewhere pay (it changes the
+        longest route or the total), so only with ``sweep`` is the result a local optimum of
+        all the moves (a last sweep over everything found nothing); the search does without,
+        as the time that sweep takes wins less than the rounds it costs."""
+        tb = self.tb
         routes = [list(r) for r in routes]
-        fin = [self.tb.route_time(vi, r) for vi, r in enumerate(routes)]
+        fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+        placed = [k for r in routes for k in r]
+        queue = deque(placed if focus is None else [k for k in focus if k in set(placed)])
+        queued = set(queue)
+        touched = (
+            set(range(tb.V))
+            if focus is None
+            else {vi for vi, r in enumerate(routes) if queued & set(r)}
+        )
+        where = {k: (vi, i) for vi, r in enumerate(routes) for i, k in enumerate(r)}
+        changed = [False]  # since the last full sweep
+
+        def apply(change: Change) -> bool:
+            if change is None:
+                return False
+            trial = list(routes)
+            for vi, r in change.items():
+                trial[vi] = r
+            if not self.valid(trial):
+                return False
+            changed[0] = True
+            for vi, r in change.items():
+                old = routes[vi]
+                before = {k: _around(old, i) for i, k in enumerate(old)}
+                routes[vi] = r
+                fin[vi] = tb.route_time(vi, r)
+                touched.add(vi)
+                for i, k in enumerate(r):
+                    where[k] = (vi, i)
+                    if before.get(k) != _around(r, i) and k not in queued:
+                        queued.add(k)
+                        queue.append(k)
+            return True
+
         while not self.out_of_time():
-            changed = self._relocate(routes, fin)
-            changed = self._swap(routes, fin) or changed
-            if not changed:
+            while queue:
+                if self.out_of_time():
+                    return routes
+                k = queue.popleft()
+                queued.discard(k)
+                at = where.get(k)
+                if at is None or at[1] >= len(routes[at[0]]) or routes[at[0]][at[1]] != k:
+                    continue
+                a, i = at
+                if apply(relocate_at(self, routes, fin, a, i)):
+                    continue
+                if apply(swap_at(self, routes, fin, a, i)):
+                    continue
+                if self.deep and self.chains and apply(or_opt_at(self, routes, fin, a, i)):
+                    continue
+            if self.deep:
+                pending, touched = sorted(touched), set()
+                for vi in pending:
+                    apply(two_opt_at(self, routes, fin, vi))
+                for a in pending:
+                    for b in range(tb.V):
+                        if b != a and (b not in pending or a < b) and not self.out_of_time():
+                            lo, hi = min(a, b), max(a, b)
+                            apply(two_opt_star_at(self, routes, fin, lo, hi))
+            if queue:
+                continue
+            if not sweep or not changed[0]:
                 break
+            changed[0] = False
+            queue.extend(k for r in routes for k in r)
+            queued.update(queue)
+            touched = set(range(tb.V))
         return routes
 
-    def _better(self, fin: list[float], changes: dict[int, float]) -> bool:
-        new = list(fin)
-        for vi, f in changes.items():
-            new[vi] = f
-        return self.tb.score(new) < self.tb.score(fin)
-
-    def _valid(self, routes: Routes) -> bool:
+    def valid(self, routes: Routes) -> bool:
+        """True if the routes still satisfy the process algebra (always, if order-free)."""
         return not self.check or trace(self.tb, routes) is not None
 
-    def _relocate(self, routes: Routes, fin: list[float]) -> bool:
-        """Move one option elsewhere (any vehicle, any position), possibly as an alternative."""
-        tb, cost, start, changed = self.tb, self.tb.cost, self.tb.start, False
-        for a in range(tb.V):
-            i = 0
-            while i < len(routes[a]):
-                if self.out_of_time():
-                    return changed
-                ra, rows = routes[a], tb.tt[a]
-                k = ra[i]
-                p = ra[i - 1] if i else start
-                q = ra[i + 1] if i + 1 < len(ra) else None
-                removed = fin[a] - rows[p][k] - cost[k]
-                if q is not None:
-                    bridge = rows[p][q]
-                    if bridge is None:
-                        i += 1
-                        continue
-                    removed += bridge - rows[k][q]
-                reduced = ra[:i] + ra[i + 1 :]
-                move = self._best_insert(routes, fin, a, i, k, reduced, removed)
-                if move is None:
-                    i += 1
-                    continue
-                b, j, s = move
-                trial = [list(r) for r in routes]
-                trial[a] = reduced
-                trial[b] = (reduced if b == a else routes[b])[:j] + [s]
-                trial[b] += (reduced if b == a else routes[b])[j:]
-                if not self._valid(trial):
-                    i += 1
-                    continue
-                routes[a], routes[b] = trial[a], trial[b]
-                fin[a] = tb.route_time(a, routes[a])
-                fin[b] = tb.route_time(b, routes[b])
-                changed = True
-        return changed
+    # -- scoring -----------------------------------------------------------------------------
+    def rest(self, fin: list[float], a: int, b: int) -> tuple[float, float]:
+        """Longest finish and total of the routes other than ``a`` and ``b``."""
+        if self._rest_of is not fin or self._rest_key != fin:
+            self._rest_of, self._rest_key = fin, list(fin)
+            self._top = sorted(range(len(fin)), key=lambda vi: -fin[vi])[:3]
+            self._sum = sum(fin)
+        mx = next((fin[vi] for vi in self._top if vi != a and vi != b), 0)
+        return mx, self._sum - fin[a] - (fin[b] if b != a else 0)
 
-    def _best_insert(
-        self,
-        routes: Routes,
-        fin: list[float],
-        a: int,
-        i: int,
-        k: int,
-        reduced: list[int],
-        removed: float,
-    ) -> tuple[int, int, int] | None:
-        tb, cost, start = self.tb, self.tb.cost, self.tb.start
-        best: tuple[tuple[float, float], int, int, int] | None = None
-        current = tb.score(fin)
-        for b in range(tb.V):
-            base = reduced if b == a else routes[b]
-            fb = removed if b == a else fin[b]
-            rows = tb.tt[b]
-            for s in self.alts[k]:
-                if tb.inmin[b][s] == INF:
-                    continue
-                c = cost[s]
-                for j in range(len(base) + 1):
-                    if b == a and j == i and s == k:
-                        continue
-                    p = base[j - 1] if j else start
-                    into = rows[p][s]
-                    if into is None:
-                        continue
-                    if j < len(base):
-                        q = base[j]
-                        out, old = rows[s][q], rows[p][q]
-                        if out is None:
-                            continue
-                        nb = fb - old + into + c + out
-                    else:
-                        nb = fb + into + c
-                    new = list(fin)
-                    new[a] = removed
-                    new[b] = nb
-                    sc = tb.score(new)
-                    if sc < current and (best is None or sc < best[0]):
-                        best = (sc, b, j, s)
-        return None if best is None else best[1:]
+    def key(self, rest: tuple[float, float], fa: float, fb: float) -> tuple[float, float]:
+        """The score with routes ``a``, ``b`` finishing at ``fa``, ``fb`` (pass fa=0 if a==b)."""
+        mx = max(rest[0], fa, fb)
+        total = rest[1] + fa + fb
+        return (mx, total) if self.minmax else (total, mx)
 
-    def _swap(self, routes: Routes, fin: list[float]) -> bool:
-        """Exchange two options between vehicles, each side taking its best alternative."""
-        tb, changed = self.tb, False
-        for a in range(tb.V):
-            for b in range(a + 1, tb.V):
-                for i in range(len(routes[a])):
-                    if self.out_of_time():
-                        return changed
-                    for j in range(len(routes[b])):
-                        ka, kb = routes[a][i], routes[b][j]
-                        sa = self._best_replace(a, routes[a], i, kb, fin[a])
-                        sb = self._best_replace(b, routes[b], j, ka, fin[b])
-                        if sa is None or sb is None:
-                            continue
-                        if not self._better(fin, {a: sa[0], b: sb[0]}):
-                            continue
-                        trial = [list(r) for r in routes]
-                        trial[a][i], trial[b][j] = sa[1], sb[1]
-                        if not self._valid(trial):
-                            continue
-                        routes[a], routes[b] = trial[a], trial[b]
-                        fin[a], fin[b] = sa[0], sb[0]
-                        changed = True
-        return changed
-
-    def _best_replace(
-        self, vi: int, route: list[int], i: int, k: int, finish: float
-    ) -> tuple[float, int] | None:
-        """Finish time of ``route`` with position ``i`` replaced by the best alternative of k."""
-        tb = self.tb
-        rows = tb.tt[vi]
-        old = route[i]
-        p = route[i - 1] if i else tb.start
-        q = route[i + 1] if i + 1 < len(route) else None
-        base = finish - rows[p][old] - tb.cost[old] - (rows[old][q] if q is not None else 0)
-        best: tuple[float, int] | None = None
-        for s in self.alts[k]:
-            into = rows[p][s]
-            if into is None:
-                continue
-            t = base + into + tb.cost[s]
-            if q is not None:
-                out = rows[s][q]
-                if out is None:
-                    continue
-                t += out
-            if best is None or t < best[0]:
-                best = (t, s)
-        return best
-
-
-def perturbed_descent(
-    ls: LocalSearch, routes: Routes, rounds: int | None = None, seed: int = 0
-) -> Routes:
-    """Iterated local search: move a few options (half from the longest route) to random
-    feasible places, descend again, keep the result if it scores better. Seeded, so the rounds
-    are the same every run; time (``ls.out_of_time``) or ``rounds`` ends it."""
-    import random
-
-    tb = ls.tb
-    rng = random.Random(seed)
-    best = [list(r) for r in routes]
-    best_score = tb.score([tb.route_time(vi, r) for vi, r in enumerate(best)])
-    done = 0
-    while not ls.out_of_time() and (rounds is None or done < rounds):
-        done += 1
-        trial = [list(r) for r in best]
-        fin = [tb.route_time(vi, r) for vi, r in enumerate(trial)]
-        longest = max(range(tb.V), key=lambda vi: (fin[vi], -vi))
-        picked: list[int] = []
-        for n in range(rng.randint(2, 4)):
-            pool = trial[longest] if n % 2 == 0 and trial[longest] else None
-            if pool is None:
-                nonempty = [r for r in trial if r]
-                if not nonempty:
-                    break
-                pool = rng.choice(nonempty)
-            picked.append(pool.pop(rng.randrange(len(pool))))
-        ok = True
-        for k in picked:
-            places = [
-                (vi, j)
-                for vi in range(tb.V)
-                if tb.inmin[vi][k] != INF
-                for j in range(len(trial[vi]) + 1)
+    # -- neighbourhoods ----------------------------------------------------------------------
+    def near(self, vi: int, s: int) -> frozenset[int]:
+        """The options vehicle ``vi`` may do that lie nearest ``s`` (either way), by its travel."""
+        got = self._near.get((vi, s))
+        if got is None:
+            rows, n = self.tb.tt[vi], self.tb.n
+            d = [
+                INF
+                if a is None and b is None
+                else b
+                if a is None
+                else a
+                if b is None or a < b
+                else b
+                for a, b in zip([rows[m][s] for m in range(n)], rows[s], strict=True)
             ]
-            rng.shuffle(places)
-            for vi, j in places:
-                candidate = trial[vi][:j] + [k] + trial[vi][j:]
-                if tb.route_time(vi, candidate) != INF:
-                    trial[vi] = candidate
-                    break
-            else:
-                ok = False
-                break
-        if not ok or not ls._valid(trial):
-            continue
-        trial = ls.improve(trial)
-        score = tb.score([tb.route_time(vi, r) for vi, r in enumerate(trial)])
-        if score < best_score:
-            best, best_score = trial, score
-    return best
+            d[s] = INF
+            got = frozenset(
+                m for m in heapq.nsmallest(self.k_near, range(n), key=d.__getitem__) if d[m] != INF
+            )
+            self._near[(vi, s)] = got
+        return got
+
+    def places(self, vi: int, s: int, route: list[int]) -> list[int]:
+        """Insertion positions of ``s`` in ``route`` worth trying: next to its neighbours, and
+        first and last; every position if the route is short."""
+        if len(route) <= self.k_near:
+            return list(range(len(route) + 1))
+        out = {0, len(route)}
+        for m in self.near(vi, s).intersection(route):
+            j = route.index(m)
+            out.add(j)
+            out.add(j + 1)
+        return sorted(out)

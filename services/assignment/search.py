@@ -16,9 +16,10 @@ greedy answer. What differs:
 - the first dive is the original's (no reduction), so its greedy answer is the original's; if
   it meets only dead ends for a while it gives way to the reduced tree, which is complete;
 - every new incumbent is polished by local search, which makes the bound bite early; with a
-  time budget, a tree not exhausted in its first 40 % gives way to iterated local search
-  until 80 %, then the tree is searched again with that incumbent (a proof needs this last
-  search to finish);
+  time budget, a tree not exhausted in its first 5 % (small instances usually are, and then
+  the search stops there, proven) gives way to iterated local search (ruin and recreate)
+  until 95 %, then the tree is searched again with that incumbent (a proof needs this last
+  search to finish); :func:`default_budget_s` scales the budget with the instance;
 - ``node_limit > 0`` stops as the original does (once that many nodes exist and an assignment
   is known), 0 means no limit; ``time_budget_s`` bounds wall time via an injectable clock.
 
@@ -35,11 +36,35 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from services.assignment.costs import INF, MINMAX, Tables
-from services.assignment.local import LocalSearch, perturbed_descent, trace
+from services.assignment.local import LocalSearch, trace
+from services.assignment.local_ils import ruin_recreate
 from services.assignment.problem import Instance
 
 _INFO_CACHE_LIMIT = 200_000
 _DIVE_NODES = 50_000  # a first dive that finds nothing in this many nodes gives way
+TREE_SHARE, ILS_SHARE = 0.05, 0.95  # of the budget: tree until, then local search until
+_BUDGET_PER_PAIR_S = 0.002  # default budget per (option, eligible vehicle) pair
+_BUDGET_MIN_S, _BUDGET_MAX_S = 0.3, 10.0
+
+
+def _bits(mask: int) -> list[int]:
+    """The set bits of ``mask``, least first."""
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low.bit_length() - 1)
+        mask ^= low
+    return out
+
+
+def default_budget_s(inst: Instance) -> float:
+    """A budget that grows with the instance: the options times the vehicles each may go to,
+    between 0.3 s and 10 s. Small instances usually finish the tree (and stop) well inside it."""
+    nv = len(inst.vehicles)
+    pairs = sum(
+        len(set(o.eligible) & set(inst.vehicles)) if o.eligible else nv for o in inst.options
+    )
+    return min(_BUDGET_MAX_S, max(_BUDGET_MIN_S, _BUDGET_PER_PAIR_S * pairs))
 
 
 @dataclass(frozen=True, slots=True)
@@ -135,6 +160,7 @@ class _Search:
         self.reduce = True
         self.dive_nodes = 0
         self._info: dict[int, tuple[tuple[int, ...], int, int, list[list[float]]]] = {}
+        self._group_rows: dict[int, list[float]] = {}  # group mask -> least time per vehicle
 
     def _read(self) -> float:
         self.readings += 1
@@ -154,26 +180,35 @@ class _Search:
             return self._result()
         self.reduce, self.dive_nodes = True, 0
         if self.budget is not None and self.local is not None:
-            self.limit = 0.4 * self.budget
+            self.limit = TREE_SHARE * self.budget
         self._dfs(0, 0, -1, 0)
         if self.stopped == "phase":
-            self.stopped, self.limit = "", 0.8 * self.budget
+            self.stopped, self.limit = "", ILS_SHARE * self.budget
             self._iterate()
             self.stopped, self.limit = "", self.budget
             self._dfs(0, 0, -1, 0)
         return self._result()
 
     def _iterate(self) -> None:
-        """Iterated local search from the incumbent, if there is one."""
+        """Iterated local search from the incumbent, if there is one: walks with seeds 0, 1, ...
+        until time is up, each ending when it stops finding better plans; even-numbered walks
+        start again from the tree's incumbent (another basin), odd ones from the best so far.
+        A walk that ends without a better plan hands the rest of the time to the tree."""
         if self.best_routes is None:
             return
         tb = self.tb
-        routes = perturbed_descent(self.local, self.best_routes)
-        fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
-        if tb.objective(fin) < self.best:
-            walked = trace(tb, routes)
-            if walked is not None:
-                self.best, self.best_routes, self.best_trace = tb.objective(fin), routes, walked
+        start = self.best_routes
+        walk = 0
+        while not self._out_of_time():
+            origin = start if walk % 2 == 0 else self.best_routes
+            routes = ruin_recreate(self.local, origin, seed=walk)
+            walk += 1
+            fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+            best = [tb.route_time(vi, r) for vi, r in enumerate(self.best_routes)]
+            walked = trace(tb, routes) if tb.score(fin) < tb.score(best) else None
+            if walked is None:
+                return  # a walk that found nothing better: the tree may use the time (prove)
+            self.best, self.best_routes, self.best_trace = tb.objective(fin), routes, walked
 
     # -- per-X facts ---------------------------------------------------------------------------
     def _facts(self, x: int) -> tuple[tuple[int, ...], int, int, list[list[float]]]:
@@ -188,8 +223,12 @@ class _Search:
             groups: list[list[float]] = []
             if self.minmax and nxt:
                 for g in f.required_groups(x):
-                    members = [k for k in range(tb.n) if g >> k & 1]
-                    groups.append([min(row[k] for k in members) for row in tb.inmin])
+                    row = self._group_rows.get(g)
+                    if row is None:
+                        members = _bits(g)
+                        row = [min(r[k] for k in members) for r in tb.inmin]
+                        self._group_rows[g] = row
+                    groups.append(row)
             got = (nxt, allowed, lbsum, groups)
             if len(self._info) >= _INFO_CACHE_LIMIT:
                 self._info.clear()
@@ -228,27 +267,48 @@ class _Search:
         cost, tt = tb.cost, tb.tt
         curmax, total = max(T), sum(T)
         children: list[tuple[float, float, int, int, int]] = []
-        for k in nxt:
-            for vi in range(tb.V):
-                if (
+        if self.node_limit > 0:
+            for k in nxt:
+                for vi in range(tb.V):
+                    if (
+                        self.reduce
+                        and vi != last_vi
+                        and allowed_before >> k & 1
+                        and (T[vi] < last_t or (T[vi] == last_t and vi < last_vi))
+                    ):
+                        continue
+                    leg = tt[vi][last[vi]][k]
+                    if leg is None:
+                        continue
+                    if self.nodes >= self.node_limit and self.best < INF:
+                        self.stopped = "nodes"
+                        return
+                    self.nodes += 1
+                    step = leg + cost[k]
+                    new = T[vi] + step
+                    c = max(new, curmax) if self.minmax else total + step
+                    if c < self.best:
+                        children.append((c, step, len(children), k, vi))
+        else:
+            # the same children in the same order (the third field ranks them as the loop
+            # above does), vehicle-major so that each vehicle's row is looked up once
+            nv, best, minmax = tb.V, self.best, self.minmax
+            for vi in range(nv):
+                row, tv = tt[vi][last[vi]], T[vi]
+                reduced = (
                     self.reduce
                     and vi != last_vi
-                    and allowed_before >> k & 1
-                    and (T[vi] < last_t or (T[vi] == last_t and vi < last_vi))
-                ):
-                    continue
-                leg = tt[vi][last[vi]][k]
-                if leg is None:
-                    continue
-                if self.node_limit > 0 and self.nodes >= self.node_limit and self.best < INF:
-                    self.stopped = "nodes"
-                    return
-                self.nodes += 1
-                step = leg + cost[k]
-                new = T[vi] + step
-                c = max(new, curmax) if self.minmax else total + step
-                if c < self.best:
-                    children.append((c, step, len(children), k, vi))
+                    and (tv < last_t or (tv == last_t and vi < last_vi))
+                )
+                for ki, k in enumerate(nxt):
+                    leg = row[k]
+                    if leg is None or (reduced and allowed_before >> k & 1):
+                        continue
+                    self.nodes += 1
+                    step = leg + cost[k]
+                    c = (tv + step if tv + step > curmax else curmax) if minmax else total + step
+                    if c < best:
+                        children.append((c, step, ki * nv + vi, k, vi))
         children.sort()
         for c, step, _, k, vi in children:
             if self._halted():

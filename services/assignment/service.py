@@ -17,7 +17,7 @@ from collections.abc import Callable
 from services.assignment.algebra import AlgebraError
 from services.assignment.costs import cost_function
 from services.assignment.problem import InputError, from_messages
-from services.assignment.search import CutClock, Result, solve
+from services.assignment.search import CutClock, Result, default_budget_s, solve
 from services.context import ScenarioContext
 from services.messages import cmasi, uxtask
 from services.service import Service, register
@@ -44,8 +44,9 @@ def parse_cuts(text: str) -> list[tuple[int, float]]:
 class AssignmentTreeBranchBoundService(Service):
     """Config: ``NumberNodesMaximum`` (0 = no limit; > 0 stops once that many nodes exist and an
     assignment is known), ``CostFunction`` (MINMAX | CUMULATIVE), ``TimeBudget_ms`` (wall-time
-    budget of one search, default 100 so that a request is answered within ~0.3 s; small
-    problems are proven optimal well inside it; 0 = none).
+    budget of one search; 0 = none; by default it grows with the instance, 0.3 s to 10 s, see
+    :func:`~services.assignment.search.default_budget_s`; small problems are proven optimal, and
+    the search stops, well inside it).
 
     ``results`` holds one ``{"RequestID", "Cost", "Optimal", "Nodes", "Seconds"}`` per request
     handled, in order, for the plan JSON (Cost is None when no assignment was found; Seconds is
@@ -63,7 +64,7 @@ class AssignmentTreeBranchBoundService(Service):
         self.time_source = time_source
         self.node_limit = 0
         self.function = cost_function("MINMAX")
-        self.budget_ms = 200
+        self.budget_ms: int | None = None  # None: scaled to the instance (default_budget_s)
         self.results: list[dict] = []
         self.replay_cuts: dict[int, list[tuple[int, float]]] = {}
         self.last_result: Result | None = None
@@ -75,7 +76,8 @@ class AssignmentTreeBranchBoundService(Service):
         super().configure(element, **attrs)
         self.node_limit = max(0, self.param("NumberNodesMaximum", 0, int))
         self.function = cost_function(self.param("CostFunction", "MINMAX", str))
-        self.budget_ms = max(0, self.param("TimeBudget_ms", 100, int))
+        budget = self.param("TimeBudget_ms", None, int)
+        self.budget_ms = None if budget is None else max(0, budget)
 
     def start(self) -> None:
         self.on(uxtask.UniqueAutomationRequest, self._on_request)
@@ -120,7 +122,10 @@ class AssignmentTreeBranchBoundService(Service):
             self._record(rid, None)
             self.status(cmasi.ServiceStatusType.Error, NO_RESPONSE, f"AssignmentTree: {exc}")
             return
-        budget = self.budget_ms / 1000.0 if self.budget_ms else None
+        if self.budget_ms is None:
+            budget: float | None = default_budget_s(inst)
+        else:
+            budget = self.budget_ms / 1000.0 if self.budget_ms else None
         clock = CutClock(self.replay_cuts[rid]) if rid in self.replay_cuts else self.time_source
         t0 = time.perf_counter()
         res = solve(inst, self.function, self.node_limit, budget, clock)

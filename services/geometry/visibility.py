@@ -25,7 +25,7 @@ from services.geometry.zones import grow
 
 EPS = 1e-3  # m: tolerance of the visibility test (a segment may touch the free-space boundary)
 SIMPLIFY = 1e-2  # m: near-duplicate and collinear vertices closer than this are merged
-CACHE_POINTS = 8192
+CACHE_POINTS = 8192  # entries of each per-point / per-leg memo, at least
 
 
 @dataclass
@@ -147,6 +147,7 @@ class VisibilityMap:
         self._cache: dict[tuple[float, float], list] = {}
         self._points: dict[tuple[float, float], tuple[str | None, tuple[float, float]]] = {}
         self._legs: dict[tuple, Route | NoRoute] = {}  # vehicles of one region share legs
+        self.cache_size = CACHE_POINTS  # grown to the largest request seen (see routes())
 
     # -- visibility ---------------------------------------------------------------------------
     def clear(self, lines: np.ndarray) -> np.ndarray:
@@ -192,7 +193,7 @@ class VisibilityMap:
             return hit
         cand = np.flatnonzero(_tangent(self.nodes, np.arange(len(self.nodes.xy)), p))
         entry = [cand, np.hypot(*(self.nodes.xy[cand] - p).T), np.full(len(cand), -1, np.int8)]
-        if len(self._cache) >= CACHE_POINTS:
+        if len(self._cache) >= self.cache_size:
             self._cache.pop(next(iter(self._cache)))
         self._cache[key] = entry
         return entry
@@ -256,7 +257,7 @@ class VisibilityMap:
             found = (why, (q.x, q.y))
         if self.bounded and self._free.is_empty:
             found = (self.forbidden(x, y) or "in a region with no free space", (x, y))
-        if len(self._points) >= CACHE_POINTS:
+        if len(self._points) >= self.cache_size:
             self._points.pop(next(iter(self._points)))
         self._points[key] = found
         return found
@@ -268,7 +269,7 @@ class VisibilityMap:
         hit = self._legs.get(key)
         if hit is None:
             hit = self._route(start, end)
-            if len(self._legs) >= CACHE_POINTS:
+            if len(self._legs) >= self.cache_size:
                 self._legs.pop(next(iter(self._legs)))
             self._legs[key] = hit
         return hit
@@ -294,7 +295,9 @@ class VisibilityMap:
         self, legs: Sequence[tuple[tuple[float, float], tuple[float, float]]]
     ) -> list[Route | NoRoute]:
         """Many legs at once: the same answers as :meth:`route`, with the straight-line test of
-        every leg done in one vectorised call (most legs of a cost matrix are straight)."""
+        every leg done in one vectorised call (most legs of a cost matrix are straight). The
+        memos grow to hold a whole request, so its legs never evict each other's points."""
+        self.cache_size = max(self.cache_size, 2 * len(legs))
         out: list[Route | NoRoute | None] = [None] * len(legs)
         direct_idx, lines = [], []
         for k, (start, end) in enumerate(legs):

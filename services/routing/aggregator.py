@@ -4,9 +4,15 @@ Two roles, as in UxAS. The *aggregator* turns a multi-vehicle RouteRequest into 
 RoutePlanRequest per vehicle (to the ``GroundPathPlanner`` or ``AircraftPathPlanner`` group) and
 publishes one RouteResponse once every plan is back. The *collector* turns a
 UniqueAutomationRequest plus the TaskPlanOptions of its tasks into vehicle→option and
-option→option legs and publishes the AssignmentCostMatrix. Every job is keyed by request id, so
-several may be in flight at once; options are kept per (request, task), not per task only, and a
-matrix is built once per request.
+option→option legs and publishes the AssignmentCostMatrix (which legs, and the matrix from the
+answers: ``cost_matrix``). Every job is keyed by request id, so several may be in flight at
+once; options are kept per (request, task), not per task only, and a matrix is built once per
+request. ``MergeEquivalentOptions`` (default true) gives options that differ by heading only one
+column; ``ShareVehicleLegs`` (default true) asks the option→option legs once per group of
+vehicles that plan alike and once per pair of places. Both off give the full matrix.
+``PruneDominatedOptions`` (default true) first asks the legs between the options of each task
+and drops the options another one of the task dominates (``dominance``), then asks the
+matrix legs of the rest.
 """
 
 from __future__ import annotations
@@ -16,6 +22,16 @@ from dataclasses import dataclass, field
 
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, uxtask, vehicles
+from services.routing.cost_matrix import (
+    MatrixJob,
+    cost_matrix,
+    kept_options,
+    matrix_requests,
+    plan_key,
+    prepare,
+    pure_alternatives,
+)
+from services.routing.dominance import dominance_requests, drop_dominated
 from services.service import Service, register
 
 AIRCRAFT_GROUP = "AircraftPathPlanner"
@@ -32,25 +48,6 @@ class _RouteJob:
     answers: dict[int, route.RoutePlanResponse] = field(default_factory=dict)
 
 
-@dataclass
-class _Leg:
-    vehicle: int
-    from_task: int
-    from_option: int
-    to_task: int
-    to_option: int
-
-
-@dataclass
-class _MatrixJob:
-    """A UniqueAutomationRequest whose legs are being planned."""
-
-    request: uxtask.UniqueAutomationRequest
-    legs: dict[int, _Leg] = field(default_factory=dict)  # by RouteID, in creation order
-    plan_ids: set[int] = field(default_factory=set)
-    costs: dict[int, int] = field(default_factory=dict)
-
-
 @register
 class RouteAggregatorService(Service):
     TYPE_NAME = "RouteAggregatorService"
@@ -58,6 +55,9 @@ class RouteAggregatorService(Service):
     def configure(self, element=None, **attrs: str) -> None:
         super().configure(element, **attrs)
         self.fast_plan = bool(self.param("FastPlan", False, bool))
+        self.merge_options = bool(self.param("MergeEquivalentOptions", True, bool))
+        self.share_legs = bool(self.param("ShareVehicleLegs", True, bool))
+        self.prune_dominated = bool(self.param("PruneDominatedOptions", True, bool))
 
     def start(self) -> None:
         if not hasattr(self, "fast_plan"):
@@ -68,7 +68,7 @@ class RouteAggregatorService(Service):
         self.options: dict[tuple[int, int], uxtask.TaskPlanOptions] = {}
         self.built: set[int] = set()
         self.route_jobs: dict[int, _RouteJob] = {}
-        self.matrix_jobs: dict[int, _MatrixJob] = {}
+        self.matrix_jobs: dict[int, MatrixJob] = {}
         self.owner: dict[int, tuple[str, int]] = {}  # plan request id -> (role, job id)
         self._next_plan_id = 1
         self._next_route_id = FIRST_ROUTE_ID
@@ -153,10 +153,9 @@ class RouteAggregatorService(Service):
             mjob = self.matrix_jobs[job_id]
             mjob.plan_ids.discard(resp.ResponseID)
             for plan in resp.RouteResponses:
-                if plan.RouteID in mjob.legs:
-                    mjob.costs[plan.RouteID] = plan.RouteCost
+                mjob.costs[plan.RouteID] = plan.RouteCost
             if not mjob.plan_ids:
-                self._finish_matrix(mjob)
+                self._round_done(mjob)
 
     # -- aggregator role ----------------------------------------------------------------------
     def _on_route_request(self, req: route.RouteRequest) -> None:
@@ -209,17 +208,19 @@ class RouteAggregatorService(Service):
             return
         del self.requests[rid]
         self.built.add(rid)
-        job = _MatrixJob(req)
-        self.matrix_jobs[rid] = job
         ar = req.OriginalRequest
         if not ar.EntityList:
             ar.EntityList = sorted(self.states)
         starts = {p.EntityID: (p.PlanningPosition, p.PlanningHeading) for p in req.PlanningStates}
-        options = [o for t in tasks for o in self.options[(rid, t)].Options]
+        plans = [self.options[(rid, t)] for t in tasks]
+        pick = kept_options if self.merge_options else (lambda p: list(p.Options))
+        options = [o for p in plans for o in pick(p)]
         # a task whose options are only alternatives never flies one option after another of
         # its own, so those legs are not asked for
-        chained = {t for t in tasks if any(c in self.options[(rid, t)].Composition for c in ".|")}
-        plans = []
+        chained = {p.TaskID for p in plans if not pure_alternatives(p)}
+        job = MatrixJob(req, chained)
+        self.matrix_jobs[rid] = job
+        fleet = []
         for vid in ar.EntityList:
             if vid in starts:
                 start, heading = starts[vid]
@@ -232,83 +233,45 @@ class RouteAggregatorService(Service):
                     f"request {rid}: vehicle {vid} has no state; left out of the cost matrix",
                 )
                 continue
-            mine = [o for o in options if not o.EligibleEntities or vid in o.EligibleEntities]
-            legs = [self._leg(job, vid, None, o, start, heading) for o in mine]
-            for a in mine:
-                for b in mine:
-                    if a is not b and (a.TaskID != b.TaskID or a.TaskID in chained):
-                        legs.append(self._leg(job, vid, a, b, a.EndLocation, a.EndHeading))
-            if legs:
-                plan = route.RoutePlanRequest(
-                    VehicleID=vid,
-                    OperatingRegion=ar.OperatingRegion,
-                    RouteRequests=legs,
-                    IsCostOnlyRequest=True,  # the matrix needs costs only
-                )
-                job.plan_ids.add(self._claim(plan, "matrix", rid))
-                plans.append(plan)
-        if not plans:
-            self._finish_matrix(job)
-        for plan in plans:
+            fleet.append((vid, plan_key(vid, self.configs.get(vid)), start, heading))
+        prepare(job, fleet, options, self.share_legs)
+        first = dominance_requests(job, self._route_id) if self.prune_dominated else []
+        if first:
+            job.pruning = True
+            self._ask(job, first)
+        else:
+            self._ask(job, matrix_requests(job, self._route_id))
+
+    def _ask(self, job: MatrixJob, plan_list: list[route.RoutePlanRequest]) -> None:
+        """Claim and send one round of a matrix job's requests (none: the round is done)."""
+        rid = job.request.RequestID
+        for plan in plan_list:
+            job.plan_ids.add(self._claim(plan, "matrix", rid))
+        if not plan_list:
+            self._round_done(job)
+        for plan in plan_list:
             self._dispatch(plan)
 
-    def _leg(
-        self,
-        job: _MatrixJob,
-        vid: int,
-        src: uxtask.TaskOption | None,
-        dst: uxtask.TaskOption,
-        start: cmasi.Location3D,
-        heading: float,
-    ) -> route.RouteConstraints:
+    def _round_done(self, job: MatrixJob) -> None:
+        """After the dominance legs, ask the matrix legs of the options kept; after those,
+        publish the matrix."""
+        if job.pruning:
+            job.pruning = False
+            drop_dominated(job)
+            self._ask(job, matrix_requests(job, self._route_id))
+        else:
+            self._finish_matrix(job)
+
+    def _route_id(self) -> int:
         rid = self._next_route_id
         self._next_route_id += 1
-        job.legs[rid] = _Leg(
-            vid,
-            src.TaskID if src else 0,
-            src.OptionID if src else 0,
-            dst.TaskID,
-            dst.OptionID,
-        )
-        return route.RouteConstraints(
-            RouteID=rid,
-            StartLocation=start,
-            StartHeading=heading,
-            EndLocation=dst.StartLocation,
-            EndHeading=dst.StartHeading,
-        )
+        return rid
 
-    def _finish_matrix(self, job: _MatrixJob) -> None:
+    def _finish_matrix(self, job: MatrixJob) -> None:
         rid = job.request.RequestID
         self.matrix_jobs.pop(rid, None)
-        ar = job.request.OriginalRequest
-        costs, missing = [], []
-        for route_id, leg in job.legs.items():
-            cost = job.costs.get(route_id, -1)
-            costs.append(
-                uxtask.TaskOptionCost(
-                    VehicleID=leg.vehicle,
-                    IntialTaskID=leg.from_task,
-                    IntialTaskOption=leg.from_option,
-                    DestinationTaskID=leg.to_task,
-                    DestinationTaskOption=leg.to_option,
-                    TimeToGo=cost,
-                )
-            )
-            if cost < 0:
-                missing.append(
-                    f"V[{leg.vehicle}]({leg.from_task},{leg.from_option})"
-                    f"-({leg.to_task},{leg.to_option})\n"
-                )
-        self.publish(
-            uxtask.AssignmentCostMatrix(
-                CorrespondingAutomationRequestID=rid,
-                TaskLevelRelationship=ar.TaskRelationships,
-                TaskList=list(ar.TaskList),
-                OperatingRegion=ar.OperatingRegion,
-                CostMatrix=costs,
-            )
-        )
+        matrix, missing = cost_matrix(job)
+        self.publish(matrix)
         for key in [k for k in self.options if k[0] == rid]:
             del self.options[key]
         info = cmasi.ServiceStatusType.Information

@@ -2,6 +2,12 @@
 
 Answers each RoutePlanRequest with a RoutePlanResponse to its sender: one RoutePlan per
 RouteConstraints, cost in ms = visibility path length / NominalSpeed, waypoints unless cost-only.
+A leg's cost depends only on its end positions, the region and the vehicle's speed: the
+StartHeading / EndHeading of a RouteConstraints are not read (the turn radius shapes the
+waypoints of a full plan, never its cost), which lets the cost matrix share legs between
+options that differ by heading only and between vehicles of one speed. Cost-only requests are
+answered in one batch (:func:`leg_lengths`), without a path per leg; the lengths of small ones
+are remembered per region map, since a task asks the same on-task legs for every vehicle.
 A leg that cannot be flown gets RouteCost -1 and a RouteError while the other legs are answered;
 a request that cannot be served at all (unknown vehicle or region, zero speed) gets a
 ServiceStatus error and a response whose legs all carry that error, so no requester waits forever.
@@ -12,15 +18,21 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from services.geometry.smoothing import smooth
 from services.geometry.visibility import NoRoute, Route, VisibilityMap
+from services.geometry.visibility_batch import leg_lengths
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, vehicles
+from services.routing.cost_matrix import gc_paused
 from services.routing.plan_answers import answer, failed, refuse
 from services.routing.regions import RegionBook
 from services.service import Service, register
 
 G = 9.80665  # m/s²
+MEMO_LEGS = 512  # cost-only requests up to this many legs have their lengths remembered
+MEMO_REQUESTS = 4096  # ... this many of them (the oldest go first)
 AIRCRAFT_GROUP = "AircraftPathPlanner"
 
 
@@ -45,6 +57,18 @@ def vehicle_params(cfg: cmasi.EntityConfiguration, offset: float = 0.0) -> Vehic
     return VehicleParams(v, max(0.0, radius + offset))
 
 
+def _lat_lon(legs: list[route.RouteConstraints]) -> np.ndarray:
+    """(start lat, start lon, end lat, end lon) of every leg, one row each."""
+    return np.array(
+        [
+            (c.StartLocation.Latitude, c.StartLocation.Longitude,
+             c.EndLocation.Latitude, c.EndLocation.Longitude)
+            for c in legs
+        ],
+        dtype=float,
+    ).reshape(-1, 4)  # fmt: skip
+
+
 @register
 class RoutePlannerVisibilityService(Service):
     TYPE_NAME = "RoutePlannerVisibilityService"
@@ -63,6 +87,7 @@ class RoutePlannerVisibilityService(Service):
         self.book = RegionBook(self.context.frame, self.clearance)
         self.vehicles: dict[int, VehicleParams] = {}
         self.ground: set[int] = set()
+        self._memo: dict[tuple[int, bytes], tuple[VisibilityMap, np.ndarray]] = {}
         self.on(cmasi.KeepInZone, self._on_zone)
         self.on(cmasi.KeepOutZone, self._on_zone)
         self.on(cmasi.OperatingRegion, self._on_region)
@@ -111,18 +136,72 @@ class RoutePlannerVisibilityService(Service):
         if why:
             refuse(self, req, why)
             return
-        frame = self.context.frame
-        found = vmap.routes(
-            [
-                (to_xy(frame, c.StartLocation), to_xy(frame, c.EndLocation))
-                for c in req.RouteRequests
-            ]
-        )
+        ll = _lat_lon(req.RouteRequests)
+        if req.IsCostOnlyRequest:
+            with gc_paused():
+                plans = self._costs(vmap, params, req, ll)
+            answer(self, req, plans)
+            return
+        legs = self._legs_xy(ll)
+        found = vmap.routes([(tuple(a), tuple(b)) for a, b in legs.tolist()])
         plans = [
             self._plan(vmap, params, c, f, req.IsCostOnlyRequest)
             for c, f in zip(req.RouteRequests, found, strict=True)
         ]
         answer(self, req, plans)
+
+    def _legs_xy(self, ll: np.ndarray) -> np.ndarray:
+        """Planar (start, end) of legs given by (lat, lon, lat, lon) rows, as an (n, 2, 2)
+        array; the legs of a matrix share few distinct points, each converted once."""
+        flat = np.ascontiguousarray(ll, dtype=float).reshape(-1, 2)
+        points, inverse = np.unique(flat.view(np.complex128).ravel(), return_inverse=True)
+        frame = self.context.frame
+        xy = np.array(
+            [
+                to_xy(frame, cmasi.Location3D(Latitude=lat, Longitude=lon))
+                for lat, lon in zip(points.real.tolist(), points.imag.tolist(), strict=True)
+            ],
+            dtype=float,
+        ).reshape(-1, 2)
+        return xy[inverse.reshape(-1)].reshape(-1, 2, 2)
+
+    def _lengths(self, vmap: VisibilityMap, region: int, ll: np.ndarray) -> np.ndarray:
+        """Leg lengths in metres; those of a small request are remembered, as the same task
+        legs come again for every vehicle (an area's sweep lanes)."""
+        if len(ll) > MEMO_LEGS:
+            return leg_lengths(vmap, self._legs_xy(ll))
+        key = (region, ll.tobytes())
+        hit = self._memo.get(key)
+        if hit is not None and hit[0] is vmap:  # a region's map is new when its zones change
+            return hit[1]
+        lengths = leg_lengths(vmap, self._legs_xy(ll))
+        if len(self._memo) >= MEMO_REQUESTS:
+            self._memo.pop(next(iter(self._memo)))
+        self._memo[key] = (vmap, lengths)
+        return lengths
+
+    def _costs(
+        self,
+        vmap: VisibilityMap,
+        params: VehicleParams,
+        req: route.RoutePlanRequest,
+        ll: np.ndarray,
+    ) -> list[route.RoutePlan]:
+        """Cost-only plans of a whole request; a leg with no route gets route()'s reason."""
+        legs = req.RouteRequests
+        lengths = self._lengths(vmap, req.OperatingRegion, ll)
+        costs = (lengths / params.speed * 1000).astype(np.int64).tolist()
+        plans = []
+        for k, (c, length, cost) in enumerate(zip(legs, lengths.tolist(), costs, strict=True)):
+            if length < 0:
+                a, b = self._legs_xy(ll[k : k + 1])[0].tolist()  # few legs have no route: why
+                found = vmap.route(tuple(a), tuple(b))
+                if isinstance(found, NoRoute):
+                    plans.append(failed(c.RouteID, found.reason))
+                    continue
+                cost = int(found.length / params.speed * 1000)
+            plans.append(route.RoutePlan(RouteID=c.RouteID, RouteCost=cost))
+        return plans
 
     def _plan(
         self,

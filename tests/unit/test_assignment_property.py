@@ -95,3 +95,23 @@ def test_branch_and_bound_equals_exhaustive(inst: Instance, function: str, impro
 @given(instances(), st.sampled_from([MINMAX, CUMULATIVE]))
 def test_partition_reference_agrees_with_trace_reference(inst: Instance, function: str) -> None:
     assert exhaustive.by_partitions(inst, function) == exhaustive.by_traces(inst, function)
+
+
+@settings(max_examples=60, derandomize=True, deadline=None)
+@given(instances())
+def test_tables_hold_exactly_the_legs_of_the_instance(inst: Instance) -> None:
+    """Tables are built from the travel entries; every lookup equals the instance's own rule: a
+    leg to an option the vehicle may do, from anywhere but the option itself."""
+    from services.assignment.costs import Tables
+    from services.assignment.problem import START
+
+    tb = Tables(inst)
+    n = len(inst.options)
+    for vi, v in enumerate(inst.vehicles):
+        for frm in range(-1, n):
+            for k, o in enumerate(inst.options):
+                want = inst.travel.get((v, frm, k)) if o.allows(v) and frm != k else None
+                assert tb.tt[vi][n if frm == START else frm][k] == want
+        for k in range(n):
+            ins = [tb.tt[vi][f][k] for f in range(n + 1) if tb.tt[vi][f][k] is not None]
+            assert tb.inmin[vi][k] == (min(ins) + tb.cost[k] if ins else INF)

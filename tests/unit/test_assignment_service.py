@@ -242,3 +242,34 @@ def test_time_budget_through_injected_clock() -> None:
     bus.run_until_idle()
     assert bus.faults == []
     assert svc.last_result.stopped == "time" and svc.results[0]["Optimal"] is False
+
+
+def test_default_budget_grows_with_the_instance_and_an_explicit_one_is_honoured(
+    monkeypatch,
+) -> None:
+    import services.assignment.service as module
+    from services.assignment.instances import euclidean, mixed
+    from services.assignment.problem import from_messages
+    from services.assignment.search import default_budget_s
+
+    assert default_budget_s(euclidean(2, 8, 1)) < default_budget_s(mixed(20, 60, 1))
+    request, plans, matrix = _messages(relationships="")
+    inst = from_messages(request, {p.TaskID: p for p in plans}, matrix)
+    budgets: list[float | None] = []
+    real = module.solve
+
+    def spy(inst, function, node_limit, budget, clock):
+        budgets.append(budget)
+        return real(inst, function, node_limit, budget, clock)
+
+    monkeypatch.setattr(module, "solve", spy)
+    for cfg in ({}, {"TimeBudget_ms": "40"}, {"TimeBudget_ms": "0"}):
+        svc = AssignmentTreeBranchBoundService()
+        svc.configure(**cfg)
+        bus = Bus(Clock())
+        bus.add(svc)
+        for msg in [request, *plans, matrix]:
+            bus.publish(msg, sender="test")
+        bus.run_until_idle()
+        assert svc.results and svc.results[-1]["Cost"] is not None
+    assert budgets == [default_budget_s(inst), 0.04, None]

@@ -9,7 +9,7 @@ from services.assignment.algebra import TaskComposition, mission_formula
 from services.assignment.costs import CUMULATIVE, MINMAX
 from services.assignment.instances import euclidean
 from services.assignment.problem import Instance, Option, build
-from services.assignment.search import CutClock, solve
+from services.assignment.search import ILS_SHARE, TREE_SHARE, CutClock, solve
 
 
 def _instance(
@@ -181,16 +181,16 @@ def test_recorded_cuts_replay_the_same_search_however_fast_the_clock() -> None:
     differed = 0
     for seed in (0, 1, 3):
         inst = euclidean(2, 30, seed, lines=True, size_m=20_000)
-        slow = solve(inst, MINMAX, time_budget_s=0.05, time_source=_ticking(1e-4))
+        slow = solve(inst, MINMAX, time_budget_s=1.0, time_source=_ticking(5e-4))
         assert slow.stopped == "time" and [limit for _, limit in slow.cuts] == [
-            0.4 * 0.05,
-            0.8 * 0.05,
-            0.05,
+            TREE_SHARE * 1.0,
+            ILS_SHARE * 1.0,
+            1.0,
         ]
-        again = solve(inst, MINMAX, time_budget_s=0.05, time_source=CutClock(slow.cuts))
+        again = solve(inst, MINMAX, time_budget_s=1.0, time_source=CutClock(slow.cuts))
         assert (again.cost, again.nodes, again.sequence) == (slow.cost, slow.nodes, slow.sequence)
         assert again.cuts == slow.cuts
-        fast = solve(inst, MINMAX, time_budget_s=0.05, time_source=_ticking(1e-5))
+        fast = solve(inst, MINMAX, time_budget_s=1.0, time_source=_ticking(5e-5))
         differed += fast.sequence != slow.sequence
     assert differed >= 2
 

@@ -82,10 +82,13 @@ def hand_made_options(request_id: int, task: cmasi.Task) -> uxtask.TaskPlanOptio
     )
 
 
-def test_collector_builds_complete_matrix_for_05_assign_tasks():
+@pytest.mark.parametrize("merge", [False, True])
+def test_collector_builds_complete_matrix_for_05_assign_tasks(merge):
     scenario = load_scenario(SCENARIO / "AssignTasks_cfg.xml")
     bus = Bus(Clock())
-    bus.add(RouteAggregatorService(scenario.context))
+    aggregator = RouteAggregatorService(scenario.context)
+    aggregator.configure(MergeEquivalentOptions=str(merge).lower())
+    bus.add(aggregator)
     planner = RoutePlannerVisibilityService(scenario.context)
     planner.configure()
     bus.add(planner)
@@ -109,7 +112,13 @@ def test_collector_builds_complete_matrix_for_05_assign_tasks():
     assert matrix.CorrespondingAutomationRequestID == 1 and matrix.OperatingRegion == 10
     assert matrix.TaskList == [1, 2, 3, 4, 5, 6]
     assert matrix.TaskLevelRelationship == request.TaskRelationships
-    options = [(t.TaskID, o) for t in tasks for o in (10, 11)]
+    # merged: a task whose two options start and end at one point keeps option 10 only
+    options = [
+        (t.TaskID, o)
+        for t in tasks
+        for o in ((10,) if merge and len({id(p) for p in task_points(t)}) == 1 else (10, 11))
+    ]
+    assert len(options) == (9 if merge else 12)  # three tasks keep one option
     expected = set()
     for v in (1, 2):
         expected |= {(v, 0, 0, t, o) for t, o in options}
@@ -125,7 +134,9 @@ def test_collector_builds_complete_matrix_for_05_assign_tasks():
         )
         for c in matrix.CostMatrix
     ]
-    assert len(got) == len(expected) == 2 * (12 + 12 * 10) and set(got) == expected
+    full = 2 * (12 + 12 * 10)
+    assert len(got) == len(expected) == (2 * (9 + 9 * 8 - 6) if merge else full)
+    assert set(got) == expected
     assert all(c.TimeToGo >= 0 for c in matrix.CostMatrix)
     statuses = [s.Info[0].Key for s in probe.of(cmasi.ServiceStatus)]
     assert statuses == ["AssignmentMatrix - full"]
@@ -136,10 +147,10 @@ def test_collector_builds_complete_matrix_for_05_assign_tasks():
     assert bus.faults == []
 
 
-def _small_world(planner: Service) -> tuple[Bus, Probe]:
+def _small_world(planner: Service, **params: str) -> tuple[Bus, Probe]:
     bus = Bus(Clock())
     agg = RouteAggregatorService(ScenarioContext(frame=FRAME))
-    agg.configure(FastPlan="true")
+    agg.configure(FastPlan="true", **params)
     bus.add(agg)
     bus.add(planner)
     probe = bus.add(Probe(uxtask.AssignmentCostMatrix, cmasi.ServiceStatus, route.RouteResponse))
@@ -193,7 +204,8 @@ def test_aggregator_routes_every_vehicle_and_answers_once():
 
 def test_several_matrices_in_flight_are_kept_apart():
     holder = HoldingPlanner()
-    bus, probe = _small_world(holder)
+    # one round of plan requests per matrix (no first round of dominance legs)
+    bus, probe = _small_world(holder, PruneDominatedOptions="false")
     bus.publish(_request(1, [1, 2], [5]), "validator")
     bus.publish(_request(2, [1], [6]), "validator")
     bus.publish(_options(2, 6, (500, 500)), "tasks")
@@ -243,3 +255,29 @@ def test_options_of_a_task_that_chains_them_get_legs_between_them():
     pairs = {(c.IntialTaskOption, c.DestinationTaskOption) for c in matrix.CostMatrix}
     assert pairs == {(0, 10), (0, 11), (10, 11), (11, 10)}
     assert bus.faults == []
+
+
+def test_shared_legs_keep_each_vehicle_kind_on_its_own_planner():
+    """Two alike aircraft share their option→option legs; the FastPlan ground vehicle is its own
+    group, costed straight at its own speed: every entry equals the unshared matrix's."""
+    got = {}
+    for share in ("true", "false"):
+        planner = RoutePlannerVisibilityService(ScenarioContext(frame=FRAME))
+        planner.configure()
+        bus, probe = _small_world(planner, ShareVehicleLegs=share)
+        bus.publish(_request(9, [1, 2, 3], [5, 6]), "validator")
+        bus.publish(_options(9, 5, (500, 500), (-500, 500)), "tasks")
+        bus.publish(_options(9, 6, (-600, -700)), "tasks")
+        bus.run_until_idle()
+        (matrix,) = probe.of(uxtask.AssignmentCostMatrix)
+        got[share] = {
+            (c.VehicleID, c.IntialTaskID, c.IntialTaskOption, c.DestinationTaskID,
+             c.DestinationTaskOption): c.TimeToGo
+            for c in matrix.CostMatrix
+        }  # fmt: skip
+        assert bus.faults == []
+    assert got["true"] == got["false"] and len(got["true"]) == 3 * (3 + 4)
+    assert all(t > 0 for t in got["true"].values())
+    # the ground vehicle's leg from (500, 500) to (-600, -700), straight at 5 m/s
+    ground = got["true"][(3, 5, 10, 6, 10)]
+    assert ground == int(((1100**2 + 1200**2) ** 0.5) / 5 * 1000)

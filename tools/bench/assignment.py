@@ -8,8 +8,14 @@ Prints figures measured in this one run (nothing here is asserted by the tests):
 3. 8 vehicles × 16 tasks, MINMAX: our best in 1.5 s vs OR-Tools' routing solver in 10 s on the
    same cost matrix (open routes, minimise the longest route time): ratio, target ≤ 1.02;
 4. 05_AssignTasks through the whole pipeline on the bus: wall seconds from the AutomationRequest
-   to its AutomationResponse, target < 0.3 s.
-Instances are random points in a plane, straight-line travel at a fixed speed.
+   to its AutomationResponse, target < 0.3 s;
+5. families vs OR-Tools (issue #15): for every family and seeds 1-3, our cost at the default
+   budget and its wall, OR-Tools' cost in 10 s on the same instance, the ratio (target <= 1.00);
+   with ``--before DIR`` (a copy of an older ``services/``, e.g.
+   ``git archive HEAD services | tar -x -C DIR``) also that code's cost at its default budget
+   (100 ms), run in a subprocess on the very same instance.
+Instances are random points in a plane, straight-line travel at a fixed speed
+(``services.assignment.instances``). ``--only families`` runs section 5 alone.
 """
 
 from __future__ import annotations
@@ -17,12 +23,14 @@ from __future__ import annotations
 import argparse
 import sys
 import time
+from collections.abc import Callable
 
 from services.assignment import exhaustive
-from services.assignment.costs import CUMULATIVE, MINMAX, Tables
-from services.assignment.instances import euclidean
+from services.assignment.costs import CUMULATIVE, MINMAX
+from services.assignment.instances import euclidean, mixed
 from services.assignment.problem import Instance
-from services.assignment.search import solve
+from services.assignment.search import default_budget_s, solve
+from tools.bench.ortools_reference import ortools_cost
 
 SMALL = [  # (vehicles, tasks, line tasks?, relationships)
     (2, 5, True, ""),
@@ -74,50 +82,6 @@ def long_lines(seeds: int) -> None:
         )
 
 
-def ortools_minmax(inst: Instance, seconds: float) -> int | None:
-    """Longest route time of OR-Tools' best open-route VRP solution (one option per task)."""
-    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
-
-    tb = Tables(inst, MINMAX)
-    n, nv = tb.n, tb.V
-    starts = [n + vi for vi in range(nv)]
-    end = n + nv  # one shared end node: leaving for it costs nothing (open routes)
-    manager = pywrapcp.RoutingIndexManager(n + nv + 1, nv, starts, [end] * nv)
-    routing = pywrapcp.RoutingModel(manager)
-
-    def transit(i: int, j: int) -> int:
-        a, b = manager.IndexToNode(i), manager.IndexToNode(j)
-        if a == end or b >= n:  # into a start or the end, or out of the end: free
-            return 0
-        if a >= n:
-            leg = tb.tt[a - n][tb.start][b]
-        else:
-            leg = tb.tt[0][a][b]
-        return 10**9 if leg is None else leg + tb.cost[b]
-
-    cb = routing.RegisterTransitCallback(transit)
-    routing.SetArcCostEvaluatorOfAllVehicles(cb)
-    routing.AddDimension(cb, 0, 10**10, True, "time")
-    routing.GetDimensionOrDie("time").SetGlobalSpanCostCoefficient(100)
-    params = pywrapcp.DefaultRoutingSearchParameters()
-    params.first_solution_strategy = routing_enums_pb2.FirstSolutionStrategy.PATH_CHEAPEST_ARC
-    params.local_search_metaheuristic = (
-        routing_enums_pb2.LocalSearchMetaheuristic.GUIDED_LOCAL_SEARCH
-    )
-    params.time_limit.FromMilliseconds(int(seconds * 1000))
-    sol = routing.SolveWithParameters(params)
-    if sol is None:
-        return None
-    finish = []
-    for vi in range(nv):
-        route, index = [], sol.Value(routing.NextVar(routing.Start(vi)))
-        while not routing.IsEnd(index):
-            route.append(manager.IndexToNode(index))
-            index = sol.Value(routing.NextVar(index))
-        finish.append(tb.route_time(vi, route))  # timed by our own tables: same costs
-    return int(max(finish))
-
-
 def versus_ortools(seeds: int, or_seconds: float) -> None:
     print(f"3. 8 vehicles x 16 tasks, MINMAX: ours in 1.5 s vs OR-Tools routing in {or_seconds} s")
     try:
@@ -129,7 +93,7 @@ def versus_ortools(seeds: int, or_seconds: float) -> None:
     for seed in range(seeds):
         inst = euclidean(8, 16, seed, task_cost_ms=(0, 120_000))
         got = solve(inst, MINMAX, time_budget_s=1.5)
-        ref = ortools_minmax(inst, or_seconds)
+        ref = ortools_cost(inst, MINMAX, or_seconds)
         ratio = got.cost / ref
         ratios.append(ratio)
         print(
@@ -174,15 +138,116 @@ def assign_tasks_end_to_end(repeats: int = 3) -> None:
         print(f"   run {k + 1}: {wall:.3f} s (target < 0.3 s, ratio {wall / 0.3:.2f})")
 
 
+FAMILIES: dict[str, Callable[[int], Instance]] = {
+    "2x16 points": lambda seed: euclidean(2, 16, seed),
+    "2x32 points": lambda seed: euclidean(2, 32, seed),
+    "2x32 lines": lambda seed: euclidean(2, 32, seed, lines=True),
+    "2x72 lines": lambda seed: euclidean(2, 72, seed, lines=True, size_m=20_000),
+    "8x16 points": lambda seed: euclidean(8, 16, seed, task_cost_ms=(0, 120_000)),
+    "4x32 mixed": lambda seed: mixed(4, 32, seed),
+    "20x200 mixed": lambda seed: mixed(20, 200, seed, size_m=40_000),
+}
+BEFORE_BUDGET_S = 0.1  # TimeBudget_ms's default before the budget scaled with the instance
+
+# Runs in the older code's directory: rebuilds the instance from plain data with that code's
+# own classes and prints its cost and search wall.
+_BEFORE_SCRIPT = """
+import pickle, sys, time
+from services.assignment.algebra import parse
+from services.assignment.problem import Instance, Option
+from services.assignment.search import solve
+vehicles, options, formula, travel, budget = pickle.load(sys.stdin.buffer)
+inst = Instance(vehicles, [Option(*o) for o in options], parse(formula), travel)
+t0 = time.perf_counter()
+res = solve(inst, "MINMAX", time_budget_s=budget)
+print(res.cost, time.perf_counter() - t0)
+"""
+
+
+def _before(directory: str, inst: Instance) -> tuple[int | None, float]:
+    """Cost and search wall of the code in ``directory`` on ``inst`` (a subprocess)."""
+    import os
+    import pickle
+    import subprocess
+
+    from services.assignment.algebra import to_text
+
+    data = (
+        inst.vehicles,
+        [(o.task, o.option, o.cost, o.eligible) for o in inst.options],
+        to_text(inst.root),
+        inst.travel,
+        BEFORE_BUDGET_S,
+    )
+    env = dict(os.environ, PYTHONPATH=directory)
+    out = subprocess.run(
+        [sys.executable, "-c", _BEFORE_SCRIPT],
+        input=pickle.dumps(data),
+        capture_output=True,
+        cwd=directory,
+        env=env,
+        check=True,
+    ).stdout.split()
+    return (None if out[0] == b"None" else int(out[0])), float(out[1])
+
+
+def families(or_seconds: float, before: str | None, names: list[str] | None = None) -> None:
+    print(f"5. families vs OR-Tools {or_seconds:g} s, MINMAX, ours at the default budget")
+    head = f"   {'family':<14}{'seed':>4}{'budget s':>9}{'ours':>10}{'wall s':>7}"
+    head += f"{'OR-Tools':>10}{'ratio':>7}"
+    if before:
+        head += f"{'before':>10}{'wall s':>7}{'ratio':>7}"
+    print(head)
+    worst: dict[str, float] = {}
+    worst_before: dict[str, float] = {}
+    no_plan: dict[str, int] = {}  # seeds the older code found no assignment for
+    for name, make in FAMILIES.items():
+        if names and name not in names:
+            continue
+        for seed in (1, 2, 3):
+            inst = make(seed)
+            budget = default_budget_s(inst)
+            t0 = time.perf_counter()
+            got = solve(inst, MINMAX, time_budget_s=budget)
+            wall = time.perf_counter() - t0
+            ref = ortools_cost(inst, MINMAX, or_seconds)
+            ratio = got.cost / ref if got.cost and ref else float("nan")
+            worst[name] = max(worst.get(name, 0.0), ratio)
+            row = f"   {name:<14}{seed:>4}{budget:>9.2f}{got.cost!s:>10}{wall:>7.2f}"
+            row += f"{ref!s:>10}{ratio:>7.3f}"
+            if before:
+                old, old_wall = _before(before, inst)
+                old_ratio = old / ref if old and ref else float("nan")
+                if old is None:
+                    no_plan[name] = no_plan.get(name, 0) + 1
+                else:
+                    worst_before[name] = max(worst_before.get(name, 0.0), old_ratio)
+                row += f"{old!s:>10}{old_wall:>7.2f}{old_ratio:>7.3f}"
+            print(row, flush=True)
+    for name, r in worst.items():
+        line = f"   -> {name}: worst ratio {r:.3f} (target <= 1.00)"
+        if name in worst_before:
+            line += f", before {worst_before[name]:.3f}"
+        if name in no_plan:
+            line += f", before found no plan on {no_plan[name]} of 3 seeds"
+        print(line)
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="fewer seeds, shorter OR-Tools runs")
+    ap.add_argument("--only", choices=["families"], help="run one section")
+    ap.add_argument("--before", metavar="DIR", help="older services/ to compare (section 5)")
+    ap.add_argument("--family", action="append", help="section 5: only these families")
     args = ap.parse_args(argv)
     seeds = 1 if args.quick else 3
-    small(seeds)
-    long_lines(seeds)
-    versus_ortools(seeds, 2.0 if args.quick else 10.0)
-    assign_tasks_end_to_end()
+    or_seconds = 2.0 if args.quick else 10.0
+    if args.only != "families":
+        small(seeds)
+        long_lines(seeds)
+        versus_ortools(seeds, or_seconds)
+        assign_tasks_end_to_end()
+    families(or_seconds, args.before, args.family)
     return 0
 
 

@@ -1,0 +1,92 @@
+"""The batch leg lengths of a cost-only request equal VisibilityMap.route()'s, leg by leg."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from shapely.geometry import Polygon, box
+
+from services.geometry.visibility import NoRoute, VisibilityMap
+from services.geometry.visibility_batch import NO_ROUTE, leg_lengths
+from services.geometry.zones import circumscribed_circle, rectangle
+
+CLEARANCE = 20.0
+HALF = 4000.0
+
+
+def _near_edge(draw, poly: Polygon) -> tuple[float, float]:
+    """A point within the clearance band of a zone edge (inside or outside the zone)."""
+    ring = poly.exterior
+    p = ring.interpolate(draw(st.floats(0, 1)), normalized=True)
+    c = poly.centroid
+    d = np.array([p.x - c.x, p.y - c.y])
+    d /= max(np.hypot(*d), 1e-9)
+    off = draw(st.floats(-CLEARANCE * 0.9, CLEARANCE * 0.9))
+    return float(p.x + off * d[0]), float(p.y + off * d[1])
+
+
+@st.composite
+def worlds(draw):
+    """A keep-in polygon (a square with a corner cut and a notch, so it is not convex), 1-5
+    keep-outs, and points: free ones, some in a clearance band, some inside a keep-out or
+    outside the keep-in."""
+    cut = draw(st.floats(200, 2500))
+    keep_in = Polygon(
+        [(-HALF, -HALF), (HALF, -HALF), (HALF, HALF - cut), (HALF - cut, HALF), (-HALF, HALF)]
+    )
+    depth = draw(st.floats(100, 3000))
+    keep_in = keep_in.difference(box(-600, HALF - depth, 400, HALF + 1))
+    keep_outs = []
+    for _ in range(draw(st.integers(1, 5))):
+        cx, cy = draw(st.floats(-3000, 3000)), draw(st.floats(-3000, 3000))
+        if draw(st.booleans()):
+            w, h = draw(st.floats(50, 2500)), draw(st.floats(50, 2500))
+            keep_outs.append(rectangle(cx, cy, w, h, draw(st.floats(0, 180))))
+        else:
+            keep_outs.append(circumscribed_circle(cx, cy, draw(st.floats(30, 700))))
+    coord = st.floats(-HALF - 100, HALF + 100)
+    pts = [(draw(coord), draw(coord)) for _ in range(draw(st.integers(4, 10)))]
+    for _ in range(draw(st.integers(0, 3))):
+        zone = draw(st.sampled_from([keep_in, *keep_outs]))
+        pts.append(_near_edge(draw, zone))
+    return keep_in, keep_outs, pts
+
+
+@settings(
+    max_examples=120, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck)
+)
+@given(worlds())
+def test_batch_lengths_equal_single_routes(case):
+    keep_in, keep_outs, pts = case
+    single = VisibilityMap([keep_in], keep_outs, clearance=CLEARANCE)
+    batch = VisibilityMap([keep_in], keep_outs, clearance=CLEARANCE)
+    legs = [(a, b) for a in pts for b in pts]
+    got = leg_lengths(batch, legs)
+    for (a, b), length in zip(legs, got.tolist(), strict=True):
+        want = single.route(a, b)
+        if isinstance(want, NoRoute):
+            assert length == NO_ROUTE, (a, b, want.reason, length)
+        else:
+            assert abs(length - want.length) <= 1e-6, (a, b, want.length, length)
+
+
+def test_batch_lengths_without_keep_ins_and_with_none_at_all():
+    ko = [box(-100, -100, 100, 100), box(300, -500, 320, 500)]
+    pts = [(-500.0, 0.0), (500.0, 0.0), (0.0, 0.0), (0.0, 110.0), (310.0, 0.0), (0.0, -900.0)]
+    legs = [(a, b) for a in pts for b in pts]
+    for single, batch in (
+        (VisibilityMap([], ko, clearance=5.0), VisibilityMap([], ko, clearance=5.0)),
+        (VisibilityMap(clearance=5.0), VisibilityMap(clearance=5.0)),
+    ):
+        got = leg_lengths(batch, legs)
+        routed = 0
+        for (a, b), length in zip(legs, got.tolist(), strict=True):
+            want = single.route(a, b)
+            if isinstance(want, NoRoute):
+                assert length == NO_ROUTE
+            else:
+                routed += 1
+                assert abs(length - want.length) <= 1e-6
+        assert routed >= 16  # most legs have a route; the point inside a keep-out has none
+    assert leg_lengths(VisibilityMap(), []).shape == (0,)

@@ -1,0 +1,404 @@
+"""Scale benchmark (issue #15 item 5): `gcs plan` on random scenarios against OR-Tools.
+
+The whole pipeline on scenarios of growing size, each in its own child process, against
+OR-Tools given the same cost matrix.
+
+    tools/run python -m tools.bench.scale [--quick] [--families 2x16p,8x16p] [--seeds 1,2,3]
+        [--ortools-s 10] [--mem-cap-gb 8] [--timeout 300] [--tree DIR] [--ortools-tree DIR]
+        [--log]
+
+Families and their scenarios are those of tools/bench/scale_world.py. A child (this file run as
+a script with ``--child``, source tree ``--tree`` first on its path, address space capped by
+RLIMIT_AS) loads the cfg, runs it on a Bus and reports its walls (bus observer timestamps), the
+assignment's Seconds and Cost, the matrix size and the routes asked, plus the captured
+UniqueAutomationRequest, TaskPlanOptions and AssignmentCostMatrix; the parent builds the
+Instance from them with its own source tree and gives OR-Tools ``--ortools-s`` seconds on it.
+``--ortools-tree`` gives OR-Tools another tree's matrix instead (a second child
+per row, untimed), so that a tree that prunes options is measured against the unpruned problem.
+Peak RSS is the child's own (``os.wait4``). A child that fails prints its row with the reason.
+``--log`` also times the real ``gcs plan`` on 8x16p seed 1 with ``--log`` .jsonl / .jsonl.zst.
+Figures are printed, never asserted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import pickle
+import re
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+QUICK_FAMILIES = ("2x16p", "2x32l", "8x16p")
+GROWTH_TASKS = ("2x16p", "2x32p", "2x32l", "2x72l")
+GROWTH_VEHICLES = ("2x16p", "4x32m", "8x16p", "20x200m")
+BIG = "20x200m"
+ATBB = "AssignmentTreeBranchBoundService"
+LEG_FIELDS = (
+    "VehicleID",
+    "IntialTaskID",
+    "IntialTaskOption",
+    "DestinationTaskID",
+    "DestinationTaskOption",
+    "TimeToGo",
+)
+
+
+# -- the child: one pipeline run, on whatever source tree is first on sys.path -----------------
+def child(cfg: str, out: str) -> int:
+    """Plan ``cfg`` on a Bus as `gcs plan` does and pickle what the parent prints to ``out``."""
+    from services.bus import BROADCAST, Bus
+    from services.messages import cmasi, route, uxtask
+    from services.runner import build
+    from services.scenario import load_scenario
+
+    seen: dict = {"plans": {}, "routes_asked": 0}
+
+    def observe(env) -> None:
+        msg, now = env.msg, time.perf_counter()
+        kind = type(msg)
+        if kind is cmasi.AutomationRequest:
+            seen.setdefault("request_at", now)
+        elif kind is uxtask.UniqueAutomationRequest:
+            seen.setdefault("unique_at", now)
+            seen.setdefault("unique", msg)
+        elif kind is uxtask.TaskPlanOptions:
+            seen["plans"][msg.TaskID] = msg
+        elif kind is route.RoutePlanRequest:
+            seen["routes_asked"] += len(msg.RouteRequests)
+        elif kind is uxtask.AssignmentCostMatrix:
+            seen.setdefault("matrix_at", now)
+            seen.setdefault("matrix", msg)
+        elif kind is cmasi.AutomationResponse and env.to == BROADCAST:
+            seen.setdefault("response_at", now)
+
+    row: dict = {}
+    bus = None
+    try:
+        scenario = load_scenario(cfg)
+        bus = Bus()
+        bus.observers.append(observe)
+        run = build(scenario, bus)
+        run.run()
+        row["done_epoch"] = time.time()
+        atbb = run.service(ATBB)
+        results = getattr(atbb, "results", [])
+        if results:
+            row["cost"], row["search_s"] = results[-1]["Cost"], results[-1]["Seconds"]
+    except MemoryError as exc:  # it escaped the bus's fault guard (which itself ran out)
+        seen.clear()
+        row["reason"] = f"MemoryError at {_innermost(exc)}"
+    faults = getattr(bus, "faults", [])
+    if faults:
+        f, escaped = faults[0], row.get("reason")
+        at = _trace_at(getattr(f, "trace", ""))
+        row["reason"] = f"service {f.service} failed on {f.what}: {f.error.strip()}{at}"[:200]
+        row["reason"] += f"; then {escaped}" if escaped else ""
+    _times(row, seen)
+    matrix = seen.get("matrix")
+    if matrix is not None:
+        row["legs"] = len(matrix.CostMatrix)
+        row["matrix_cols"] = _columns(matrix.CostMatrix)
+        row["matrix_head"] = (matrix.CorrespondingAutomationRequestID, matrix.OperatingRegion)
+        row["unique"], row["plans"] = seen.get("unique"), seen.get("plans")
+    row["routes_asked"] = seen.get("routes_asked")
+    row["maxrss_kb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    with open(out, "wb") as fh:
+        pickle.dump(row, fh, protocol=pickle.HIGHEST_PROTOCOL)
+    return 0
+
+
+def _columns(entries) -> dict:
+    """The TaskOptionCost entries as one int64 array per field: numpy columns pickle compactly,
+    whether the tree keeps the matrix as a list of structs or as columns already."""
+    import numpy as np
+
+    have = getattr(entries, "columns", None)
+    if have is not None:
+        return {name: np.asarray(have[name], dtype=np.int64) for name in LEG_FIELDS}
+    return {
+        name: np.fromiter((getattr(c, name) for c in entries), np.int64, len(entries))
+        for name in LEG_FIELDS
+    }
+
+
+def _innermost(exc: BaseException) -> str:
+    """Where an exception (or the one it was raised while handling) was last in service code
+    other than the bus: path:line function. Walks frames without formatting them, as memory
+    may have run out."""
+    where, seen = "?", 0
+    while exc is not None and seen < 50 and where == "?":  # a chain of MemoryErrors, few frames
+        tb, seen = exc.__traceback__, seen + 1
+        while tb is not None:
+            code = tb.tb_frame.f_code
+            path = code.co_filename
+            if "/services/" in path and not path.endswith("/bus.py"):
+                where = f"{path[path.rindex('/services/') + 1 :]}:{tb.tb_lineno} {code.co_name}"
+            tb = tb.tb_next
+        exc = exc.__context__
+    return where
+
+
+def _trace_at(trace: str) -> str:
+    """`` at services/x.py:12 fn``: the innermost service frame of a formatted traceback."""
+    frames = re.findall(r'File ".*?/(services/[^"]+)", line (\d+), in (\w+)', trace)
+    frames = [f for f in frames if not f[0].endswith("/bus.py")]
+    return f" at {frames[-1][0]}:{frames[-1][1]} {frames[-1][2]}" if frames else ""
+
+
+def _times(row: dict, seen: dict) -> None:
+    def span(a: str, b: str) -> float | None:
+        return seen[b] - seen[a] if a in seen and b in seen else None
+
+    row["total_s"] = span("request_at", "response_at")
+    row["matrix_s"] = span("unique_at", "matrix_at")
+
+
+# -- the parent ---------------------------------------------------------------------------------
+def run_child(cfg: Path, tree: Path, mem_cap_gb: float, timeout_s: float, work: Path) -> dict:
+    """One child run of ``cfg``: its row (``reason`` set when it failed), ``plan_s`` (spawn to
+    the end of the run, as `gcs plan` would take) and ``rss_mb`` (the child's peak)."""
+    out = work / f"row_{cfg.stem}.pickle"
+    cap = int(mem_cap_gb * 2**30)
+
+    def limit() -> None:
+        resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
+
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    err_path = work / f"stderr_{cfg.stem}.txt"
+    t0 = time.time()
+    with open(err_path, "wb") as err:
+        proc = subprocess.Popen(
+            [sys.executable, "-P", str(Path(__file__).resolve()), "--child", str(cfg), str(out)],
+            env=env,
+            cwd=work,
+            stdout=subprocess.DEVNULL,
+            stderr=err,
+            preexec_fn=limit,
+        )
+        timed_out = threading.Event()
+
+        def kill() -> None:
+            timed_out.set()
+            proc.kill()
+
+        timer = threading.Timer(timeout_s, kill)
+        timer.start()
+        _, status, usage = os.wait4(proc.pid, 0)
+        timer.cancel()
+        proc.returncode = os.waitstatus_to_exitcode(status)
+    wall = time.time() - t0
+    row: dict = {}
+    if out.exists():
+        with open(out, "rb") as fh:
+            row = pickle.load(fh)
+    row["rss_mb"] = usage.ru_maxrss / 1024.0
+    row["plan_s"] = row["done_epoch"] - t0 if "done_epoch" in row else wall
+    if timed_out.is_set():
+        row["reason"] = f"timeout after {timeout_s:g} s"
+    elif proc.returncode != 0:
+        tail = err_path.read_text(errors="replace").strip().splitlines()
+        row["reason"] = f"exit {proc.returncode}: " + (tail[-1][:140] if tail else "no stderr")
+    elif row.get("cost") is None and "reason" not in row:
+        row["reason"] = "no assignment"
+    return row
+
+
+def reference(row: dict, seconds: float) -> tuple[int | None, int | None]:
+    """(options, OR-Tools cost) on the Instance this source tree builds from the child's
+    captured messages (None, None when the child did not get as far as the matrix)."""
+    if row.get("unique") is None:
+        return None, None
+    from services.assignment.problem import from_messages
+    from services.messages import uxtask
+    from tools.bench.ortools_reference import ortools_cost
+
+    rid, region = row.pop("matrix_head")
+    cols = row.pop("matrix_cols")
+    try:  # this tree keeps a matrix as columns
+        from services.messages.columns import StructColumns
+
+        entries = StructColumns(uxtask.TaskOptionCost, **cols)
+    except ImportError:
+        values = zip(*(cols[name].tolist() for name in LEG_FIELDS), strict=True)
+        entries = [uxtask.TaskOptionCost(**dict(zip(LEG_FIELDS, v, strict=True))) for v in values]
+    matrix = uxtask.AssignmentCostMatrix(
+        CorrespondingAutomationRequestID=rid, OperatingRegion=region, CostMatrix=entries
+    )
+    inst = from_messages(row.pop("unique"), row.pop("plans"), matrix)
+    return len(inst.options), ortools_cost(inst, "MINMAX", seconds)
+
+
+HEAD = (
+    f"{'family':<9}{'seed':>4}{'plan s':>8}{'req→resp':>9}{'matrix s':>9}{'search s':>9}"
+    f"{'RSS MB':>8}{'options':>8}{'legs':>9}{'routes':>9}{'cost':>10}{'OR-Tools':>10}{'ratio':>7}"
+)
+
+
+def _f(x, fmt: str, width: int) -> str:
+    return f"{'-':>{width}}" if x is None else f"{x:>{width}{fmt}}"
+
+
+def format_row(key: str, seed: int, r: dict) -> str:
+    ratio = r["cost"] / r["ortools"] if r.get("cost") and r.get("ortools") else None
+    line = (
+        f"{key:<9}{seed:>4}{_f(r.get('plan_s'), '.2f', 8)}{_f(r.get('total_s'), '.2f', 9)}"
+        f"{_f(r.get('matrix_s'), '.2f', 9)}{_f(r.get('search_s'), '.3f', 9)}"
+        f"{_f(r.get('rss_mb'), '.0f', 8)}{_f(r.get('options'), 'd', 8)}"
+        f"{_f(r.get('legs'), 'd', 9)}{_f(r.get('routes_asked'), 'd', 9)}"
+        f"{_f(r.get('cost'), 'd', 10)}{_f(r.get('ortools'), 'd', 10)}{_f(ratio, '.3f', 7)}"
+    )
+    if r.get("reason"):
+        line += f"  FAILED: {r['reason']}"
+    return line + (f"  ({r['note']})" if r.get("note") else "")
+
+
+def growth(title: str, keys: tuple[str, ...], rows: dict, families: dict) -> None:
+    """Medians per family, in the order given, over the seeds whose run got as far as the cost
+    matrix (walls) and those with both costs (ratio); ``planned``: seeds with an assignment."""
+    print(f"\n{title} (medians over the seeds; ratio over those with an assignment)")
+    print(
+        f"  {'family':<9}{'vehicles':>9}{'tasks':>7}{'planned':>8}{'plan s':>8}{'matrix s':>9}"
+        f"{'search s':>9}{'RSS MB':>8}{'legs':>9}{'ratio':>7}"
+    )
+    for key in keys:
+        mine = [r for (k, _), r in rows.items() if k == key]
+        if not mine:
+            continue
+        f = families[key]
+        done = [r for r in mine if r.get("legs")]
+        planned = sum(1 for r in mine if r.get("cost"))
+        ratios = [r["cost"] / r["ortools"] for r in mine if r.get("cost") and r.get("ortools")]
+        head = f"  {key:<9}{f.vehicles:>9}{f.tasks:>7}{f'{planned}/{len(mine)}':>8}"
+        if not done:
+            print(f"{head}  no seed got a cost matrix")
+            continue
+
+        def med(name: str, rs=done):
+            xs = [r[name] for r in rs if r.get(name) is not None]
+            return statistics.median(xs) if xs else None
+
+        print(
+            f"{head}{_f(med('plan_s'), '.2f', 8)}{_f(med('matrix_s'), '.2f', 9)}"
+            f"{_f(med('search_s'), '.3f', 9)}{_f(med('rss_mb'), '.0f', 8)}"
+            f"{_f(med('legs'), '.0f', 9)}"
+            f"{_f(statistics.median(ratios) if ratios else None, '.3f', 7)}"
+        )
+
+
+def log_overhead(tree: Path, work: Path, timeout_s: float) -> None:
+    """The real `gcs plan` on 8x16p seed 1 without a log, with .jsonl and with .jsonl.zst."""
+    from tools.bench.scale_world import FAMILIES, write
+
+    cfg = write(FAMILIES["8x16p"], 1, work / "log")
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    print("\n--log: `gcs plan` on 8x16p seed 1 (target: .jsonl.zst <= 27 MB, overhead <= 1.3x)")
+    base = None
+    for name in (None, "run.jsonl", "run.jsonl.zst"):
+        cmd = [sys.executable, "-P", "-m", "gcs.cli", "plan", str(cfg), "--json"]
+        log = work / "log" / name if name else None
+        if log is not None:
+            cmd += ["--log", str(log)]
+        t0 = time.perf_counter()
+        try:
+            done = subprocess.run(
+                cmd, env=env, cwd=work, capture_output=True, timeout=timeout_s, check=False
+            )
+            code = str(done.returncode)
+        except subprocess.TimeoutExpired:
+            code = "timeout"
+        wall = time.perf_counter() - t0
+        base = wall if base is None else base
+        size = f"{log.stat().st_size / 1e6:9.1f} MB" if log and log.exists() else f"{'-':>12}"
+        print(
+            f"  {name or 'no log':<15} wall {wall:6.2f} s  x{wall / base:4.2f}  log {size}"
+            f"  exit {code}"
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    args_in = sys.argv[1:] if argv is None else argv
+    if args_in[:1] == ["--child"]:
+        return child(args_in[1], args_in[2])
+    from tools.bench.scale_world import ALL_FAMILIES, FAMILIES, write
+
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true", help=f"{','.join(QUICK_FAMILIES)}, seed 1")
+    ap.add_argument("--families", help=f"comma-separated, of {','.join(ALL_FAMILIES)}")
+    ap.add_argument("--seeds", default="1,2,3")
+    ap.add_argument("--big-seeds", default="1", help=f"seeds of {BIG} (default 1)")
+    ap.add_argument("--ortools-s", type=float, help="OR-Tools seconds (10; 2 with --quick)")
+    ap.add_argument("--mem-cap-gb", type=float, default=8.0)
+    ap.add_argument("--timeout", type=float, default=300.0, help="wall seconds per child")
+    ap.add_argument("--tree", type=Path, default=ROOT, help="source tree the children run")
+    ap.add_argument(
+        "--ortools-tree",
+        type=Path,
+        help="give OR-Tools the options and matrix this tree's pipeline makes (e.g. the tree "
+        "before options were pruned), not those of --tree",
+    )
+    ap.add_argument("--log", action="store_true", help="also time gcs plan --log on 8x16p")
+    args = ap.parse_args(args_in)
+    keys = args.families.split(",") if args.families else list(FAMILIES)
+    if args.quick and not args.families:
+        keys = list(QUICK_FAMILIES)
+    seeds = [int(s) for s in ("1" if args.quick else args.seeds).split(",")]
+    big_seeds = [int(s) for s in args.big_seeds.split(",")]
+    unknown = [k for k in keys if k not in ALL_FAMILIES]
+    if unknown:
+        ap.error(f"unknown families {unknown}; known: {', '.join(ALL_FAMILIES)}")
+    if args.ortools_s is None:
+        args.ortools_s = 2.0 if args.quick else 10.0
+    tree = args.tree.resolve()
+    print(f"scale benchmark: tree {tree}; children capped at {args.mem_cap_gb:g} GB address")
+    same = (
+        f"the matrix of {args.ortools_tree.resolve()}" if args.ortools_tree else "the same matrix"
+    )
+    print(f"space and {args.timeout:g} s wall; OR-Tools {args.ortools_s:g} s on {same};")
+    print("cost is MINMAX (longest finish, ms); ratio = ours / OR-Tools. Families:")
+    for k in keys:
+        print(f"  {ALL_FAMILIES[k].describe()}")
+    print(
+        "plan s: child spawn to end of run (`gcs plan` equivalent, loading included); "
+        "req→resp: AutomationRequest to AutomationResponse;\nmatrix s: UniqueAutomationRequest "
+        "to AssignmentCostMatrix; search s: the assignment's Seconds; legs: TaskOptionCost "
+        "entries; routes: RouteConstraints asked\n"
+    )
+    print(HEAD, flush=True)
+    rows: dict[tuple[str, int], dict] = {}
+    with tempfile.TemporaryDirectory(prefix="scale_bench_") as tmp:
+        work = Path(tmp)
+        for key in keys:
+            for seed in big_seeds if key == BIG else seeds:
+                cfg = write(ALL_FAMILIES[key], seed, work)
+                row = run_child(cfg, tree, args.mem_cap_gb, args.timeout, work)
+                if args.ortools_tree:  # a second child, run only for its matrix
+                    ref = run_child(
+                        cfg, args.ortools_tree.resolve(), args.mem_cap_gb, args.timeout, work
+                    )
+                    row.update(unique=ref.get("unique"), plans=ref.get("plans"))
+                    row.update(
+                        matrix_cols=ref.get("matrix_cols"), matrix_head=ref.get("matrix_head")
+                    )
+                try:
+                    row["options"], row["ortools"] = reference(row, args.ortools_s)
+                except Exception as exc:  # a reference that cannot run is shown, not fatal
+                    row["note"] = f"OR-Tools reference: {type(exc).__name__}: {exc}"[:160]
+                rows[key, seed] = row
+                print(format_row(key, seed, row), flush=True)
+        growth("Growth, 2 vehicles: wall vs tasks", GROWTH_TASKS, rows, ALL_FAMILIES)
+        growth("Growth: wall vs vehicles", GROWTH_VEHICLES, rows, ALL_FAMILIES)
+        if args.log:
+            log_overhead(tree, work, args.timeout)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
