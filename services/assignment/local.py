@@ -80,6 +80,8 @@ class LocalSearch:
         self.tb = tb
         self.out_of_time = out_of_time
         self.minmax = tb.function == MINMAX
+        self.blend: float | None = None  # see smooth()
+        self.prune = self.minmax  # a move that lengthens a route past the longest loses
         self.alts = [tb.inst.formula.alternatives(k) for k in range(tb.n)]
         self.check = not tb.inst.formula.order_free
         self.deep = True  # False: relocate and swap only (a cheaper descent)
@@ -209,10 +211,34 @@ class LocalSearch:
         mx = next((fin[vi] for vi in self._top if vi != a and vi != b), 0)
         return mx, self._sum - fin[a] - (fin[b] if b != a else 0)
 
+    def smooth(self, weight: float | None) -> None:
+        """Score MINMAX plans by ``weight`` x longest finish + total (None: lexicographic, the
+        objective's own order). On a lexicographic MINMAX score a move that saves much flying
+        but lengthens the longest route a little never pays, so the descent stays in basins
+        whose total is poor; the blend trades the two, and a lexicographic descent after it
+        brings the plan back to a local optimum of the real score."""
+        self.blend = weight if self.minmax else None
+        self.prune = self.minmax and self.blend is None
+
+    def score(self, fin: list[float]) -> tuple[float, float]:
+        """The score of routes finishing at ``fin``, as :meth:`key` ranks it."""
+        return self._of(max(fin, default=0), sum(fin))
+
     def key(self, rest: tuple[float, float], fa: float, fb: float) -> tuple[float, float]:
         """The score with routes ``a``, ``b`` finishing at ``fa``, ``fb`` (pass fa=0 if a==b)."""
-        mx = max(rest[0], fa, fb)
+        mx = rest[0]
+        if fa > mx:
+            mx = fa
+        if fb > mx:
+            mx = fb
         total = rest[1] + fa + fb
+        if self.blend is not None:
+            return (self.blend * mx + total, mx)
+        return (mx, total) if self.minmax else (total, mx)
+
+    def _of(self, mx: float, total: float) -> tuple[float, float]:
+        if self.blend is not None:
+            return (self.blend * mx + total, mx)
         return (mx, total) if self.minmax else (total, mx)
 
     # -- neighbourhoods ----------------------------------------------------------------------

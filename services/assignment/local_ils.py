@@ -3,13 +3,15 @@
 Half the rounds remove a cluster of options (around one of the longest route's, or anywhere;
 now and then a third of the plan) and put them back one by one where each scores best; the
 other half scatter 2-4 options to random places. Either way the round then descends from the
-options it moved (:meth:`LocalSearch.improve` with a focus). Record-to-record acceptance: the
-result becomes the current plan if its objective is within ``deviation`` of the best found, so
-the walk can cross plateaus and shallow ridges; after ``_PATIENCE`` rounds without a new best
-it goes back to the best, after ``_GIVE_UP`` it ends (and the search starts another walk).
-Seeded and counted in rounds, never in wall time, so the walk is the same on every run the clock
-stops at the same reading. The constants were tuned against OR-Tools on the benchmark families
-(tools/bench/assignment.py).
+options it moved (:meth:`LocalSearch.improve` with a focus); with ``smooth``, a share of the
+rounds descend first on a blend of longest finish and total (:meth:`LocalSearch.smooth`), then
+on the real score, which lets a MINMAX walk leave basins whose total is poor. Record-to-record
+acceptance: the result becomes the current plan if its objective is within ``deviation`` of the
+best found, so the walk can cross plateaus and shallow ridges; after ``_PATIENCE`` rounds
+without a new best it goes back to the best, after ``_GIVE_UP`` it ends (and the search starts
+another walk). Seeded and counted in rounds, never in wall time, so the walk is the same on
+every run the clock stops at the same reading. The constants were tuned against OR-Tools on the
+benchmark families (tools/bench/assignment.py) and the scale bench's captured instances.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ _RUIN_MAX = 8  # options a cluster ruin removes at most
 _BIG_RUIN = 0.15  # of the cluster ruins: those that take a third of the plan
 _PATIENCE = 10  # rounds without a new best before the walk goes back to the best
 _GIVE_UP = 300  # rounds without a new best after which the walk ends
+_SMOOTH_SHARE = 0.5  # of the rounds, with a smoothed score: those that descend on it first
 
 if TYPE_CHECKING:
     from services.assignment.local import LocalSearch, Routes
@@ -138,11 +141,14 @@ def ruin_recreate(
     seed: int = 0,
     deviation: float = 0.003,
     scatter: float = 0.5,
+    smooth: float | None = None,
+    smooth_share: float = _SMOOTH_SHARE,
 ) -> Routes:
     """The best routes found from ``routes`` in ``rounds`` rounds or until ``ls.out_of_time``;
     a share ``scatter`` of the rounds scatter a few options at random instead of rebuilding
-    a cluster. Or-opt is left out of the rounds' descents (in them it costs more time than it
-    wins; the tree's incumbents get it)."""
+    a cluster, and a share ``smooth_share`` descend on the score blended with weight ``smooth``
+    first (None: never). Or-opt is left out of the rounds' descents (in them it costs more time
+    than it wins; the tree's incumbents get it)."""
     tb = ls.tb
     rng = random.Random(seed)
     best = [list(r) for r in routes]
@@ -162,7 +168,13 @@ def ruin_recreate(
             ok = all(insert_best(ls, trial, fin, k) for k in removed)
         if not ok or not ls.valid(trial):
             continue
-        trial = ls.improve(trial, _moved(current, trial))
+        if smooth is None or rng.random() >= smooth_share:
+            trial = ls.improve(trial, _moved(current, trial))
+        else:
+            ls.smooth(smooth)
+            rough = ls.improve(trial, _moved(current, trial))
+            ls.smooth(None)
+            trial = ls.improve(rough, _moved(trial, rough) or None)
         score = tb.score([tb.route_time(vi, r) for vi, r in enumerate(trial)])
         if score < best_score:
             best, best_score, since, stale = [list(r) for r in trial], score, 0, 0

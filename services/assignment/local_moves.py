@@ -97,7 +97,7 @@ def _best_insert(
     removed: float,
 ) -> tuple[int, int, int] | None:
     tb, cost, start = ls.tb, ls.tb.cost, ls.tb.start
-    best_sc, best = tb.score(fin), None
+    best_sc, best = ls.score(fin), None
     bound = best_sc[0]
     for b in range(tb.V):
         base = reduced if b == a else routes[b]
@@ -106,14 +106,24 @@ def _best_insert(
         fa = 0 if b == a else removed
         rows = tb.tt[b]
         for s in ls.variants[k][b]:
-            c = cost[s]
+            c, out_s, m = cost[s], rows[s], len(base)
             for j in ls.places(b, s, base):
                 if b == a and j == i and s == k:
                     continue
-                nb = insertion_finish(rows, start, base, j, s, c, fb)
-                if nb is None:
+                # insertion_finish, inlined: this is the search's innermost loop
+                p = base[j - 1] if j else start
+                into = rows[p][s]
+                if into is None:
                     continue
-                if ls.minmax and nb > bound:
+                if j == m:
+                    nb = fb + into + c
+                else:
+                    q = base[j]
+                    out, old = out_s[q], rows[p][q]
+                    if out is None or old is None:
+                        continue
+                    nb = fb - old + into + c + out
+                if ls.prune and nb > bound:
                     continue
                 sc = ls.key(rest, fa, nb)
                 if sc < best_sc:
@@ -125,7 +135,7 @@ def swap_at(ls: LocalSearch, routes: Routes, fin: list[float], a: int, i: int) -
     """Exchange option ``routes[a][i]`` with one of its neighbours (from the other vehicle's
     view) on another vehicle, each side taking its best alternative."""
     tb = ls.tb
-    current = tb.score(fin)
+    current = ls.score(fin)
     ka = routes[a][i]
     best_sc, best = current, None
     for b in range(tb.V):
@@ -137,7 +147,7 @@ def swap_at(ls: LocalSearch, routes: Routes, fin: list[float], a: int, i: int) -
             if kb not in near:
                 continue
             sa = _best_replace(ls, a, routes[a], i, kb, fin[a])
-            if sa is None or (ls.minmax and sa[0] > current[0]):
+            if sa is None or (ls.prune and sa[0] > current[0]):
                 continue
             sb = _best_replace(ls, b, routes[b], j, ka, fin[b])
             if sb is None:
@@ -231,7 +241,7 @@ def two_opt_star_at(ls: LocalSearch, routes: Routes, fin: list[float], a: int, b
     sa = _tail_times(ls, a, b_on_a)
     sb = _tail_times(ls, b, a_on_b)
     rest = ls.rest(fin, a, b)
-    best_sc, best = tb.score(fin), None
+    best_sc, best = ls.score(fin), None
     rows_a, rows_b = tb.tt[a], tb.tt[b]
     for i, j in _tail_pairs(ls, a, ra, b_on_a, b, rb, a_on_b):
         if pa[i] == INF or pb[j] == INF:
@@ -311,7 +321,7 @@ def _move_chain(
     removed = tb.route_time(a, reduced)
     if removed == INF:
         return None
-    best_sc, best = tb.score(fin), None
+    best_sc, best = ls.score(fin), None
     for b in range(tb.V):
         base = reduced if b == a else routes[b]
         fb = removed if b == a else fin[b]
@@ -368,7 +378,7 @@ def two_opt_at(ls: LocalSearch, routes: Routes, fin: list[float], vi: int) -> Ch
         sums.append(sums[-1] + (0 if leg is None else leg + cost[rev[t]]))
         nones.append(nones[-1] + (leg is None))
     rest = ls.rest(fin, vi, vi)
-    best_sc, best = tb.score(fin), None
+    best_sc, best = ls.score(fin), None
     at = {k: j for j, k in enumerate(rev)}
     short = len(r) <= ls.k_near
     for i in range(len(r) - 1):

@@ -45,6 +45,8 @@ _DIVE_NODES = 50_000  # a first dive that finds nothing in this many nodes gives
 TREE_SHARE, ILS_SHARE = 0.05, 0.95  # of the budget: tree until, then local search until
 _BUDGET_PER_PAIR_S = 0.002  # default budget per (option, eligible vehicle) pair
 _BUDGET_MIN_S, _BUDGET_MAX_S = 0.3, 10.0
+_SMOOTH_FLEET = 2  # vehicles at most for which the walks use a smoothed score
+_SMOOTH_WEIGHT = 1.0  # its weight of the longest finish against the total
 
 
 def _bits(mask: int) -> list[int]:
@@ -147,6 +149,10 @@ class _Search:
         self.t0 = self._read()
         self.limit = self.budget
         self.local = LocalSearch(self.tb, self._out_of_time) if improve else None
+        # two vehicles: half the walks' rounds descend on a blend of longest finish and total
+        # first (LocalSearch.smooth); on the benchmark fleets of 4 and 8 it cost more than it won
+        few = self.minmax and 1 < self.tb.V <= _SMOOTH_FLEET
+        self.smooth = _SMOOTH_WEIGHT if few else None
         self.nodes = 0
         self.complete = 0
         self.stopped = ""
@@ -201,7 +207,7 @@ class _Search:
         walk = 0
         while not self._out_of_time():
             origin = start if walk % 2 == 0 else self.best_routes
-            routes = ruin_recreate(self.local, origin, seed=walk)
+            routes = ruin_recreate(self.local, origin, seed=walk, smooth=self.smooth)
             walk += 1
             fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
             best = [tb.route_time(vi, r) for vi, r in enumerate(self.best_routes)]

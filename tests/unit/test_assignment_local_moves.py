@@ -70,6 +70,23 @@ def _score(tb: Tables, routes: Routes) -> tuple[float, float]:
     return tb.score([tb.route_time(vi, r) for vi, r in enumerate(routes)])
 
 
+def _proposals(ls: LocalSearch, routes: list[list[int]], fin: list[float]):
+    """(move name, routes after it) for every change any move proposes from ``routes``."""
+    tb = ls.tb
+    places = [(a, i) for a in range(tb.V) for i in range(len(routes[a]))]
+    calls = [(f, p) for f in (relocate_at, swap_at, or_opt_at) for p in places]
+    calls += [(two_opt_at, (vi,)) for vi in range(tb.V)]
+    calls += [(two_opt_star_at, (a, b)) for a in range(tb.V) for b in range(a + 1, tb.V)]
+    for move, args in calls:
+        change = move(ls, routes, fin, *args)
+        if change is None:
+            continue
+        new = list(routes)
+        for vi, r in change.items():
+            new[vi] = r
+        yield move.__name__, new, change
+
+
 def test_every_move_proposes_only_changes_that_lower_the_score() -> None:
     proposed = 0
     for n, (inst, fn) in enumerate(_instances()):
@@ -77,21 +94,11 @@ def test_every_move_proposes_only_changes_that_lower_the_score() -> None:
         ls = LocalSearch(tb, NEVER)
         routes = _scrambled(ls, n)
         fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
-        places = [(a, i) for a in range(tb.V) for i in range(len(routes[a]))]
-        calls = [(f, p) for f in (relocate_at, swap_at, or_opt_at) for p in places]
-        calls += [(two_opt_at, (vi,)) for vi in range(tb.V)]
-        calls += [(two_opt_star_at, (a, b)) for a in range(tb.V) for b in range(a + 1, tb.V)]
-        for move, args in calls:
-            change = move(ls, routes, fin, *args)
-            if change is None:
-                continue
+        for name, new, change in _proposals(ls, routes, fin):
             proposed += 1
-            new = list(routes)
-            for vi, r in change.items():
-                new[vi] = r
-            assert _score(tb, new) < _score(tb, routes), move.__name__
+            assert _score(tb, new) < _score(tb, routes), name
             tasks = [inst.options[k].task for r in new for k in r]
-            assert sorted(tasks) == sorted({o.task for o in inst.options}), move.__name__
+            assert sorted(tasks) == sorted({o.task for o in inst.options}), name
             for vi, r in change.items():
                 assert all(inst.options[k].allows(inst.vehicles[vi]) for k in r)
     assert proposed > 50
@@ -160,3 +167,37 @@ def test_the_iterated_search_is_the_same_every_run() -> None:
         ls = LocalSearch(tb, NEVER)
         runs.append(ruin_recreate(ls, _scrambled(ls, 1), rounds=20, seed=7))
     assert runs[0] == runs[1]
+
+
+def test_under_a_smoothed_score_moves_lower_it_and_may_lengthen_the_longest_route() -> None:
+    """With LocalSearch.smooth every proposed change lowers weight x longest + total; some of
+    them lengthen the longest route (which the lexicographic score never allows)."""
+    proposed = longer = 0
+    for n, (inst, fn) in enumerate(_instances()):
+        if fn != MINMAX:
+            continue
+        tb = Tables(inst, fn)
+        ls = LocalSearch(tb, NEVER)
+        routes = ls.improve(_scrambled(ls, n))  # a lexicographic local optimum
+        ls.smooth(1.0)
+        fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+        for name, new, _ in _proposals(ls, routes, fin):
+            proposed += 1
+            new_fin = [tb.route_time(vi, r) for vi, r in enumerate(new)]
+            assert ls.score(new_fin) < ls.score(fin), name
+            assert max(new_fin) + sum(new_fin) < max(fin) + sum(fin)
+            longer += max(new_fin) > max(fin)
+        ls.smooth(None)
+        assert ls.score(fin) == tb.score(fin)
+    assert proposed > 0 and longer > 0, (proposed, longer)
+
+
+def test_the_smoothed_iterated_search_keeps_the_plan_valid_and_never_worse() -> None:
+    for n, (inst, fn) in enumerate(_instances()):
+        tb = Tables(inst, fn)
+        ls = LocalSearch(tb, NEVER)
+        start = ls.improve(_scrambled(ls, n))
+        walked = ruin_recreate(ls, start, rounds=15, seed=n, smooth=1.0)
+        _check_plan(tb, inst, walked)
+        assert _score(tb, walked) <= _score(tb, start)
+        assert ls.blend is None and ls.prune == (fn == MINMAX)

@@ -181,7 +181,7 @@ def test_recorded_cuts_replay_the_same_search_however_fast_the_clock() -> None:
     differed = 0
     for seed in (0, 1, 3):
         inst = euclidean(2, 30, seed, lines=True, size_m=20_000)
-        slow = solve(inst, MINMAX, time_budget_s=1.0, time_source=_ticking(5e-4))
+        slow = solve(inst, MINMAX, time_budget_s=1.0, time_source=_ticking(2e-3))
         assert slow.stopped == "time" and [limit for _, limit in slow.cuts] == [
             TREE_SHARE * 1.0,
             ILS_SHARE * 1.0,
