@@ -36,14 +36,23 @@ MAV_MODE_FLAG_SAFETY_ARMED = 128
 MAV_RESULT_ACCEPTED = 0
 MODE_WAIT_S = 2.0
 # A lossy link times a transfer or a command out now and then; these are tried again (a refusal
-# is not). A good link never gets past the first attempt, so this costs it nothing.
+# is not). A good link never gets past the first attempt, so this costs it nothing. A transfer
+# that ended in mavsdk's PROTOCOL_ERROR (a late or repeated MISSION_REQUEST/ACK of a slow link
+# crossed its retransmission) is started over too, as QGroundControl's "Retry transfer" does.
 ATTEMPTS = 8
 BUSY_BACKOFF_S = 0.5
 # mavsdk's Python calls block a worker thread until mavsdk answers. A call the gcs stops waiting
 # for is cancelled and waited for this long, so no second transfer fights it (BUSY) and no plugin
 # is destroyed under it (its thread would then wait forever and hang the process at exit).
 WIND_DOWN_S = 8.0
-TRANSIENT = ("TIMEOUT", "TRANSFER_CANCELLED", "BUSY", "no answer within", "CONNECTION_ERROR")
+TRANSIENT = (
+    "TIMEOUT",
+    "TRANSFER_CANCELLED",
+    "BUSY",
+    "no answer within",
+    "CONNECTION_ERROR",
+    "PROTOCOL_ERROR",
+)
 
 
 class LinkError(RuntimeError):
