@@ -10,7 +10,7 @@ from collections.abc import Iterator, Sequence
 
 import numpy as np
 
-from services.assignment.problem import START, Instance
+from services.assignment.problem import Instance
 
 MINMAX = "MINMAX"
 CUMULATIVE = "CUMULATIVE"
@@ -22,18 +22,9 @@ def cost_function(name: str) -> str:
     return CUMULATIVE if name.strip().upper() == CUMULATIVE else MINMAX
 
 
-def _legs_of_dict(inst: Instance) -> Iterator[tuple[int, int, int, int]]:
-    """``(vehicle position, from row, to, ms)`` of the instance's travel dict."""
-    n = len(inst.options)
-    vindex = {v: vi for vi, v in enumerate(inst.vehicles)}
-    for (v, frm, k), t in inst.travel.items():
-        vi = vindex.get(v)
-        if vi is not None:
-            yield vi, n if frm == START else frm, k, t
-
-
 def _legs_of_tables(tables: Sequence, n: int) -> Iterator[tuple[int, int, int, int]]:
-    """The same from per-vehicle dense tables (``-1``: no leg), a vehicle's start last."""
+    """``(vehicle position, from row, to, ms)`` of the per-vehicle dense tables (``-1``: no
+    leg), a vehicle's start last."""
     for vi, tab in enumerate(tables):
         options = tab.options.tolist()
         frm_of = [*options, n]  # table row -> Tables row
@@ -53,17 +44,15 @@ class Tables:
         self.n = n = len(inst.options)
         self.start = n
         self.cost = [o.cost for o in inst.options]
-        # from the instance's per-vehicle tables when it has them (not n^2 x V lookups), else
-        # one pass over the travel entries; the minima are taken on the way. A row stays the
+        # one pass over the instance's per-vehicle tables (not n^2 x V lookups), the minima
+        # taken on the way. A row stays the
         # shared all-None row until a leg from it exists (areas of other vehicles never get
         # one), which saves most of the memory on big fleets
         no_legs: list[int | None] = [None] * n
         self.tt: list[list[list[int | None]]] = [[no_legs] * (n + 1) for _ in inst.vehicles]
         into = [[INF] * n for _ in inst.vehicles]
         allowed = [[o.allows(v) for o in inst.options] for v in inst.vehicles]
-        tables = getattr(inst, "travel_rows", None)
-        legs = _legs_of_tables(tables, n) if tables is not None else _legs_of_dict(inst)
-        for vi, f, k, t in legs:
+        for vi, f, k, t in _legs_of_tables(inst.travel_rows, n):
             if f == k or not allowed[vi][k]:
                 continue
             row = self.tt[vi][f]

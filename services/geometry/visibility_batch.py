@@ -23,6 +23,14 @@ NO_ROUTE = -1.0
 Point = tuple[float, float]
 
 
+def distinct_points(xy: np.ndarray) -> tuple[list[Point], np.ndarray]:
+    """The distinct rows of an (n, 2) array in one sort (each pair as one complex number,
+    -0.0 equal to 0.0), and the index of each row's point among them."""
+    flat = np.ascontiguousarray(xy, dtype=float).reshape(-1, 2)
+    points, inverse = np.unique(flat.view(np.complex128).ravel(), return_inverse=True)
+    return list(zip(points.real.tolist(), points.imag.tolist(), strict=True)), inverse.reshape(-1)
+
+
 def leg_lengths(
     vmap: VisibilityMap, legs: Sequence[tuple[Point, Point]] | np.ndarray
 ) -> np.ndarray:
@@ -32,11 +40,8 @@ def leg_lengths(
     out = np.full(len(legs), NO_ROUTE)
     if not len(legs):
         return out
-    xy = np.ascontiguousarray(np.asarray(legs, dtype=float).reshape(-1, 2))
-    # distinct points in one sort: each (x, y) as one complex number (-0.0 equals 0.0)
-    points, inverse = np.unique(xy.view(np.complex128).ravel(), return_inverse=True)
+    index, inverse = distinct_points(np.asarray(legs, dtype=float).reshape(-1, 2))
     ends = inverse.reshape(-1, 2)
-    index = list(zip(points.real.tolist(), points.imag.tolist(), strict=True))
     vmap.cache_size = max(vmap.cache_size, 2 * len(index))
     given = np.array(index, dtype=float)
     usable = np.ones(len(given), dtype=bool)

@@ -25,13 +25,12 @@ The matrix is built as columns (:class:`StructColumns`), vectorised over each ve
 
 from __future__ import annotations
 
-import gc
-from collections.abc import Callable, Hashable, Iterator, Sequence
-from contextlib import contextmanager
+from collections.abc import Callable, Hashable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from services.gc_pause import gc_paused
 from services.messages import cmasi, route, uxtask
 from services.messages.columns import StructColumns
 
@@ -65,20 +64,6 @@ def kept_options(plan: uxtask.TaskPlanOptions) -> list[uxtask.TaskOption]:
             seen.add(key)
             kept.append(o)
     return kept
-
-
-@contextmanager
-def gc_paused() -> Iterator[None]:
-    """No cyclic garbage collection meanwhile: building hundreds of thousands of small
-    acyclic messages would trigger full collections of the whole (large) heap again and
-    again for nothing."""
-    paused = gc.isenabled()
-    gc.disable()
-    try:
-        yield
-    finally:
-        if paused:
-            gc.enable()
 
 
 def plan_key(vid: int, cfg: cmasi.EntityConfiguration | None) -> Hashable:

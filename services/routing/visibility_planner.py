@@ -20,12 +20,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from services.gc_pause import gc_paused
 from services.geometry.smoothing import smooth
 from services.geometry.visibility import NoRoute, Route, VisibilityMap
-from services.geometry.visibility_batch import leg_lengths
+from services.geometry.visibility_batch import distinct_points, leg_lengths
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, vehicles
-from services.routing.cost_matrix import gc_paused
 from services.routing.plan_answers import answer, failed, refuse
 from services.routing.regions import RegionBook
 from services.service import Service, register
@@ -153,17 +153,13 @@ class RoutePlannerVisibilityService(Service):
     def _legs_xy(self, ll: np.ndarray) -> np.ndarray:
         """Planar (start, end) of legs given by (lat, lon, lat, lon) rows, as an (n, 2, 2)
         array; the legs of a matrix share few distinct points, each converted once."""
-        flat = np.ascontiguousarray(ll, dtype=float).reshape(-1, 2)
-        points, inverse = np.unique(flat.view(np.complex128).ravel(), return_inverse=True)
+        points, inverse = distinct_points(ll.reshape(-1, 2))
         frame = self.context.frame
         xy = np.array(
-            [
-                to_xy(frame, cmasi.Location3D(Latitude=lat, Longitude=lon))
-                for lat, lon in zip(points.real.tolist(), points.imag.tolist(), strict=True)
-            ],
+            [to_xy(frame, cmasi.Location3D(Latitude=lat, Longitude=lon)) for lat, lon in points],
             dtype=float,
         ).reshape(-1, 2)
-        return xy[inverse.reshape(-1)].reshape(-1, 2, 2)
+        return xy[inverse].reshape(-1, 2, 2)
 
     def _lengths(self, vmap: VisibilityMap, region: int, ll: np.ndarray) -> np.ndarray:
         """Leg lengths in metres; those of a small request are remembered, as the same task
