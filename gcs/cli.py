@@ -63,7 +63,7 @@ def report_diagrams(written) -> None:
 
 
 def cmd_plan(args: argparse.Namespace) -> int:
-    from gcs.diagram import diagrams_for
+    from gcs.diagram_sink import diagrams_for
 
     scenario = load_and_warn(args.scenario)
     diagrams = diagrams_for(scenario, args.diagram_dir)

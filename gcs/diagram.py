@@ -9,11 +9,8 @@ matplotlib's object API with the Agg canvas is used, never pyplot, so nothing gl
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import re
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import matplotlib as mpl
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -22,15 +19,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Polygon
 
-from services.automation_diagram import (
-    AutomationDiagram,
-    AutomationDiagramDataService,
-    TaskFigure,
-    VehicleRoute,
-)
-
-if TYPE_CHECKING:
-    from services.scenario import Scenario
+from services.automation_diagram import AutomationDiagram, TaskFigure, VehicleRoute
 
 KEEP_IN = "#2e8b57"
 KEEP_OUT = "#d62728"
@@ -55,7 +44,6 @@ TASK_STYLES = {  # LMCP task type → (marker, colour)
 }
 OTHER_TASK = ("o", "#444444")
 MAX_ARROWS = 24
-NAME = re.compile(r"^(\d{4})_")
 
 
 def render(diagram: AutomationDiagram, path: str | Path) -> list[Path]:
@@ -65,7 +53,7 @@ def render(diagram: AutomationDiagram, path: str | Path) -> list[Path]:
     fig = Figure(figsize=(11.0, 8.5), dpi=110)
     FigureCanvasAgg(fig)
     ax = fig.add_subplot()
-    _draw(ax, diagram)
+    draw(ax, diagram)
     out = [path.with_suffix(".svg")]
     if path.suffix.lower() == ".png":
         out.append(path)
@@ -78,47 +66,10 @@ def render(diagram: AutomationDiagram, path: str | Path) -> list[Path]:
     return out
 
 
-def install_diagram_sink(scenario: Scenario, directory: str | Path) -> list[Path]:
-    """Have the scenario's AutomationDiagramDataService write every diagram into ``directory``
-    as ``NNNN_AutomationDiagram_ID<request>.svg`` and ``.png`` (NNNN: the next 4-digit number
-    there); returns the list the written paths are appended to."""
-    folder = Path(directory)
-    written: list[Path] = []
-    name = scenario.path.stem
-
-    def sink(diagram: AutomationDiagram) -> None:
-        folder.mkdir(parents=True, exist_ok=True)
-        stem = f"{next_number(folder):04d}_AutomationDiagram_ID{diagram.request_id}"
-        named = dataclasses.replace(diagram, scenario=name)
-        written.extend(render(named, folder / f"{stem}.png"))
-
-    scenario.context.diagram_sink = sink
-    return written
-
-
-DEFAULT_DIR = "AutomationDiagramDataService"  # the original's work folder name
-
-
-def diagrams_for(scenario: Scenario, directory: str | None) -> list[Path] | None:
-    """What `--diagram-dir` means: diagrams go to ``directory``, or, when the cfg lists an
-    AutomationDiagramDataService and no directory is given, to ./AutomationDiagramDataService/
-    as OpenUxAS writes them into its work folder; None when neither asks for diagrams. With a
-    directory the run gets the service even where the scenario does not list it."""
-    name = AutomationDiagramDataService.TYPE_NAME
-    listed = any(el.get("Type") == name for el in scenario.services)
-    if directory is None and not listed:
-        return None
-    return install_diagram_sink(scenario, directory or DEFAULT_DIR)
-
-
-def next_number(folder: Path) -> int:
-    """One more than the highest 4-digit prefix in the folder (1 in an empty one)."""
-    found = [int(m.group(1)) for p in folder.iterdir() if (m := NAME.match(p.name))]
-    return max(found, default=0) + 1
-
-
 # -- drawing --------------------------------------------------------------------------------------
-def _draw(ax, d: AutomationDiagram) -> None:
+def draw(ax, d: AutomationDiagram) -> None:
+    """Draw the diagram on ``ax``; public so other pictures (the campaign report's flight maps)
+    can draw on top of it."""
     for z in d.keep_in:
         ax.add_patch(
             Polygon(

@@ -197,7 +197,7 @@ def report(station: Station, ok: bool, as_json: bool) -> int:
 
 
 def run_fly(args) -> int:
-    from gcs.diagram import diagrams_for
+    from gcs.diagram_sink import diagrams_for
 
     scenario = load_and_warn(args.scenario)
     diagrams = diagrams_for(scenario, args.diagram_dir)
@@ -224,7 +224,7 @@ def run_connect(args) -> int:
     *urls, scenario_path = args.targets
     if not urls:
         raise ValueError("gcs connect needs at least one MAVLink URL before the SCENARIO")
-    from gcs.diagram import diagrams_for
+    from gcs.diagram_sink import diagrams_for
 
     scenario = load_and_warn(scenario_path)
     diagrams = diagrams_for(scenario, args.diagram_dir)

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from services import catalog  # noqa: F401 - registers every service type
 from services.bus import Bus
 from services.scenario import Scenario
 from services.send_messages import SendMessagesService

@@ -16,7 +16,32 @@ if TYPE_CHECKING:
     from services.clock import Timer
 
 M = TypeVar("M", bound=LmcpObject)
-SERVICE_TYPES: dict[str, type[Service]] = {}
+
+
+class ServiceTypes(dict):
+    """UxAS type name → service class, filled as modules register; a name not registered yet
+    has its module imported on first lookup (services/catalog.py says which)."""
+
+    def _load(self, type_name: object) -> bool:
+        from services import catalog
+
+        return isinstance(type_name, str) and catalog.import_for(type_name)
+
+    def __missing__(self, type_name: str) -> type[Service]:
+        if self._load(type_name) and dict.__contains__(self, type_name):
+            return dict.__getitem__(self, type_name)
+        raise KeyError(type_name)
+
+    def __contains__(self, type_name: object) -> bool:
+        return dict.__contains__(self, type_name) or (
+            self._load(type_name) and dict.__contains__(self, type_name)
+        )
+
+    def get(self, type_name: str, default=None):
+        return self[type_name] if type_name in self else default
+
+
+SERVICE_TYPES: ServiceTypes = ServiceTypes()
 
 
 class ConfigError(ValueError):

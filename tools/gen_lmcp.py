@@ -203,7 +203,10 @@ def render_module(model: Model, m: Mdm) -> str:
     for s in _struct_order(m, model):
         base = _ref(model, s.extends, m.series) if s.extends else "LmcpObject"
         out += ["", "@dataclass(eq=True, kw_only=True, slots=True)", f"class {s.name}({base}):"]
+        # a docstring of its own spares @dataclass an inspect.signature per class (import time)
         out += [
+            f'    """LMCP {ns}.{s.name}, type {s.type_id}."""',
+            "",
             f'    LMCP_SERIES = "{m.series}"',
             f'    LMCP_NAME = "{s.name}"',
             f'    LMCP_FULL_NAME = "{ns}.{s.name}"',

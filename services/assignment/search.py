@@ -43,7 +43,7 @@ from services.assignment.problem import Instance
 _INFO_CACHE_LIMIT = 200_000
 _DIVE_NODES = 50_000  # a first dive that finds nothing in this many nodes gives way
 TREE_SHARE, ILS_SHARE = 0.05, 0.95  # of the budget: tree until, then local search until
-_BUDGET_PER_PAIR_S = 0.002  # default budget per (option, eligible vehicle) pair
+_BUDGET_PER_PAIR_S = 0.001  # default budget per (option, eligible vehicle) pair
 _BUDGET_MIN_S, _BUDGET_MAX_S = 0.3, 10.0
 _SMOOTH_FLEET = 2  # vehicles at most for which the walks use a smoothed score
 _SMOOTH_WEIGHT = 1.0  # its weight of the longest finish against the total
@@ -60,8 +60,10 @@ def _bits(mask: int) -> list[int]:
 
 
 def default_budget_s(inst: Instance) -> float:
-    """A budget that grows with the instance: the options times the vehicles each may go to,
-    between 0.3 s and 10 s. Small instances usually finish the tree (and stop) well inside it."""
+    """A budget that grows with the instance: 1 ms per option and vehicle it may go to, between
+    0.3 s and 10 s. Small instances usually finish the tree (and stop) well inside it. (On the
+    scale benchmark's 2 x 72 lines, 2 ms a pair won 1-4 % more, both far under OR-Tools' 10 s,
+    for a third of `gcs plan`'s time.)"""
     nv = len(inst.vehicles)
     pairs = sum(
         len(set(o.eligible) & set(inst.vehicles)) if o.eligible else nv for o in inst.options

@@ -165,6 +165,8 @@ WaypointTransferMode.LMCP_FULL_NAME = "afrl.cmasi.WaypointTransferMode"
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AbstractGeometry(LmcpObject):
+    """LMCP afrl.cmasi.AbstractGeometry, type 1."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "AbstractGeometry"
     LMCP_FULL_NAME = "afrl.cmasi.AbstractGeometry"
@@ -177,6 +179,8 @@ AbstractGeometry.LMCP_FIELDS = ()
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class KeyValuePair(LmcpObject):
+    """LMCP afrl.cmasi.KeyValuePair, type 2."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "KeyValuePair"
     LMCP_FULL_NAME = "afrl.cmasi.KeyValuePair"
@@ -194,6 +198,8 @@ KeyValuePair.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class Location3D(LmcpObject):
+    """LMCP afrl.cmasi.Location3D, type 3."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "Location3D"
     LMCP_FULL_NAME = "afrl.cmasi.Location3D"
@@ -215,6 +221,8 @@ Location3D.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PayloadConfiguration(LmcpObject):
+    """LMCP afrl.cmasi.PayloadConfiguration, type 5."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "PayloadConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.PayloadConfiguration"
@@ -234,6 +242,8 @@ PayloadConfiguration.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PayloadState(LmcpObject):
+    """LMCP afrl.cmasi.PayloadState, type 6."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "PayloadState"
     LMCP_FULL_NAME = "afrl.cmasi.PayloadState"
@@ -251,6 +261,8 @@ PayloadState.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class VehicleAction(LmcpObject):
+    """LMCP afrl.cmasi.VehicleAction, type 7."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "VehicleAction"
     LMCP_FULL_NAME = "afrl.cmasi.VehicleAction"
@@ -264,6 +276,8 @@ VehicleAction.LMCP_FIELDS = (FieldSpec("AssociatedTaskList", "prim", "int64", ar
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PayloadAction(VehicleAction):
+    """LMCP afrl.cmasi.PayloadAction, type 4."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "PayloadAction"
     LMCP_FULL_NAME = "afrl.cmasi.PayloadAction"
@@ -277,6 +291,8 @@ PayloadAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (FieldSpec("PayloadID", 
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class Task(LmcpObject):
+    """LMCP afrl.cmasi.Task, type 8."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "Task"
     LMCP_FULL_NAME = "afrl.cmasi.Task"
@@ -304,6 +320,8 @@ Task.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SearchTask(Task):
+    """LMCP afrl.cmasi.SearchTask, type 9."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "SearchTask"
     LMCP_FULL_NAME = "afrl.cmasi.SearchTask"
@@ -323,6 +341,8 @@ SearchTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AbstractZone(LmcpObject):
+    """LMCP afrl.cmasi.AbstractZone, type 10."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "AbstractZone"
     LMCP_FULL_NAME = "afrl.cmasi.AbstractZone"
@@ -358,6 +378,8 @@ AbstractZone.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EntityConfiguration(LmcpObject):
+    """LMCP afrl.cmasi.EntityConfiguration, type 11."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "EntityConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.EntityConfiguration"
@@ -389,6 +411,8 @@ EntityConfiguration.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class FlightProfile(LmcpObject):
+    """LMCP afrl.cmasi.FlightProfile, type 12."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "FlightProfile"
     LMCP_FULL_NAME = "afrl.cmasi.FlightProfile"
@@ -414,6 +438,8 @@ FlightProfile.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AirVehicleConfiguration(EntityConfiguration):
+    """LMCP afrl.cmasi.AirVehicleConfiguration, type 13."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "AirVehicleConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.AirVehicleConfiguration"
@@ -447,6 +473,8 @@ AirVehicleConfiguration.LMCP_FIELDS = EntityConfiguration.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EntityState(LmcpObject):
+    """LMCP afrl.cmasi.EntityState, type 14."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "EntityState"
     LMCP_FULL_NAME = "afrl.cmasi.EntityState"
@@ -510,6 +538,8 @@ EntityState.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AirVehicleState(EntityState):
+    """LMCP afrl.cmasi.AirVehicleState, type 15."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "AirVehicleState"
     LMCP_FULL_NAME = "afrl.cmasi.AirVehicleState"
@@ -531,6 +561,8 @@ AirVehicleState.LMCP_FIELDS = EntityState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class Wedge(LmcpObject):
+    """LMCP afrl.cmasi.Wedge, type 16."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "Wedge"
     LMCP_FULL_NAME = "afrl.cmasi.Wedge"
@@ -552,6 +584,8 @@ Wedge.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AreaSearchTask(SearchTask):
+    """LMCP afrl.cmasi.AreaSearchTask, type 17."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "AreaSearchTask"
     LMCP_FULL_NAME = "afrl.cmasi.AreaSearchTask"
@@ -569,6 +603,8 @@ AreaSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class CameraAction(PayloadAction):
+    """LMCP afrl.cmasi.CameraAction, type 18."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "CameraAction"
     LMCP_FULL_NAME = "afrl.cmasi.CameraAction"
@@ -584,6 +620,8 @@ CameraAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class CameraConfiguration(PayloadConfiguration):
+    """LMCP afrl.cmasi.CameraConfiguration, type 19."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "CameraConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.CameraConfiguration"
@@ -611,6 +649,8 @@ CameraConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GimballedPayloadState(PayloadState):
+    """LMCP afrl.cmasi.GimballedPayloadState, type 20."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "GimballedPayloadState"
     LMCP_FULL_NAME = "afrl.cmasi.GimballedPayloadState"
@@ -632,6 +672,8 @@ GimballedPayloadState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class CameraState(GimballedPayloadState):
+    """LMCP afrl.cmasi.CameraState, type 21."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "CameraState"
     LMCP_FULL_NAME = "afrl.cmasi.CameraState"
@@ -653,6 +695,8 @@ CameraState.LMCP_FIELDS = GimballedPayloadState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class Circle(AbstractGeometry):
+    """LMCP afrl.cmasi.Circle, type 22."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "Circle"
     LMCP_FULL_NAME = "afrl.cmasi.Circle"
@@ -670,6 +714,8 @@ Circle.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GimbalAngleAction(PayloadAction):
+    """LMCP afrl.cmasi.GimbalAngleAction, type 23."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "GimbalAngleAction"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalAngleAction"
@@ -689,6 +735,8 @@ GimbalAngleAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GimbalConfiguration(PayloadConfiguration):
+    """LMCP afrl.cmasi.GimbalConfiguration, type 24."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "GimbalConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalConfiguration"
@@ -730,6 +778,8 @@ GimbalConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GimbalScanAction(PayloadAction):
+    """LMCP afrl.cmasi.GimbalScanAction, type 25."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "GimbalScanAction"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalScanAction"
@@ -757,6 +807,8 @@ GimbalScanAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GimbalStareAction(PayloadAction):
+    """LMCP afrl.cmasi.GimbalStareAction, type 26."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "GimbalStareAction"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalStareAction"
@@ -774,6 +826,8 @@ GimbalStareAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GimbalState(PayloadState):
+    """LMCP afrl.cmasi.GimbalState, type 27."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "GimbalState"
     LMCP_FULL_NAME = "afrl.cmasi.GimbalState"
@@ -795,6 +849,8 @@ GimbalState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class KeepInZone(AbstractZone):
+    """LMCP afrl.cmasi.KeepInZone, type 29."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "KeepInZone"
     LMCP_FULL_NAME = "afrl.cmasi.KeepInZone"
@@ -807,6 +863,8 @@ KeepInZone.LMCP_FIELDS = AbstractZone.LMCP_FIELDS + ()
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class KeepOutZone(AbstractZone):
+    """LMCP afrl.cmasi.KeepOutZone, type 30."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "KeepOutZone"
     LMCP_FULL_NAME = "afrl.cmasi.KeepOutZone"
@@ -822,6 +880,8 @@ KeepOutZone.LMCP_FIELDS = AbstractZone.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class LineSearchTask(SearchTask):
+    """LMCP afrl.cmasi.LineSearchTask, type 31."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "LineSearchTask"
     LMCP_FULL_NAME = "afrl.cmasi.LineSearchTask"
@@ -841,6 +901,8 @@ LineSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class NavigationAction(VehicleAction):
+    """LMCP afrl.cmasi.NavigationAction, type 32."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "NavigationAction"
     LMCP_FULL_NAME = "afrl.cmasi.NavigationAction"
@@ -853,6 +915,8 @@ NavigationAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + ()
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GoToWaypointAction(NavigationAction):
+    """LMCP afrl.cmasi.GoToWaypointAction, type 28."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "GoToWaypointAction"
     LMCP_FULL_NAME = "afrl.cmasi.GoToWaypointAction"
@@ -868,6 +932,8 @@ GoToWaypointAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class LoiterAction(NavigationAction):
+    """LMCP afrl.cmasi.LoiterAction, type 33."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "LoiterAction"
     LMCP_FULL_NAME = "afrl.cmasi.LoiterAction"
@@ -897,6 +963,8 @@ LoiterAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class LoiterTask(Task):
+    """LMCP afrl.cmasi.LoiterTask, type 34."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "LoiterTask"
     LMCP_FULL_NAME = "afrl.cmasi.LoiterTask"
@@ -912,6 +980,8 @@ LoiterTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class Waypoint(Location3D):
+    """LMCP afrl.cmasi.Waypoint, type 35."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "Waypoint"
     LMCP_FULL_NAME = "afrl.cmasi.Waypoint"
@@ -945,6 +1015,8 @@ Waypoint.LMCP_FIELDS = Location3D.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class MustFlyTask(Task):
+    """LMCP afrl.cmasi.MustFlyTask, type 37."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "MustFlyTask"
     LMCP_FULL_NAME = "afrl.cmasi.MustFlyTask"
@@ -962,6 +1034,8 @@ MustFlyTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class OperatorSignal(LmcpObject):
+    """LMCP afrl.cmasi.OperatorSignal, type 38."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "OperatorSignal"
     LMCP_FULL_NAME = "afrl.cmasi.OperatorSignal"
@@ -977,6 +1051,8 @@ OperatorSignal.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class OperatingRegion(LmcpObject):
+    """LMCP afrl.cmasi.OperatingRegion, type 39."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "OperatingRegion"
     LMCP_FULL_NAME = "afrl.cmasi.OperatingRegion"
@@ -996,6 +1072,8 @@ OperatingRegion.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AutomationRequest(LmcpObject):
+    """LMCP afrl.cmasi.AutomationRequest, type 40."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "AutomationRequest"
     LMCP_FULL_NAME = "afrl.cmasi.AutomationRequest"
@@ -1019,6 +1097,8 @@ AutomationRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PointSearchTask(SearchTask):
+    """LMCP afrl.cmasi.PointSearchTask, type 41."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "PointSearchTask"
     LMCP_FULL_NAME = "afrl.cmasi.PointSearchTask"
@@ -1038,6 +1118,8 @@ PointSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class Polygon(AbstractGeometry):
+    """LMCP afrl.cmasi.Polygon, type 42."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "Polygon"
     LMCP_FULL_NAME = "afrl.cmasi.Polygon"
@@ -1053,6 +1135,8 @@ Polygon.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class Rectangle(AbstractGeometry):
+    """LMCP afrl.cmasi.Rectangle, type 43."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "Rectangle"
     LMCP_FULL_NAME = "afrl.cmasi.Rectangle"
@@ -1074,6 +1158,8 @@ Rectangle.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RemoveTasks(LmcpObject):
+    """LMCP afrl.cmasi.RemoveTasks, type 44."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "RemoveTasks"
     LMCP_FULL_NAME = "afrl.cmasi.RemoveTasks"
@@ -1087,6 +1173,8 @@ RemoveTasks.LMCP_FIELDS = (FieldSpec("TaskList", "prim", "int64", array=True),)
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class ServiceStatus(LmcpObject):
+    """LMCP afrl.cmasi.ServiceStatus, type 45."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "ServiceStatus"
     LMCP_FULL_NAME = "afrl.cmasi.ServiceStatus"
@@ -1106,6 +1194,8 @@ ServiceStatus.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SessionStatus(LmcpObject):
+    """LMCP afrl.cmasi.SessionStatus, type 46."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "SessionStatus"
     LMCP_FULL_NAME = "afrl.cmasi.SessionStatus"
@@ -1129,6 +1219,8 @@ SessionStatus.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class VehicleActionCommand(LmcpObject):
+    """LMCP afrl.cmasi.VehicleActionCommand, type 47."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "VehicleActionCommand"
     LMCP_FULL_NAME = "afrl.cmasi.VehicleActionCommand"
@@ -1150,6 +1242,8 @@ VehicleActionCommand.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class MissionCommand(VehicleActionCommand):
+    """LMCP afrl.cmasi.MissionCommand, type 36."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "MissionCommand"
     LMCP_FULL_NAME = "afrl.cmasi.MissionCommand"
@@ -1167,6 +1261,8 @@ MissionCommand.LMCP_FIELDS = VehicleActionCommand.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class VideoStreamAction(VehicleAction):
+    """LMCP afrl.cmasi.VideoStreamAction, type 48."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "VideoStreamAction"
     LMCP_FULL_NAME = "afrl.cmasi.VideoStreamAction"
@@ -1184,6 +1280,8 @@ VideoStreamAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class VideoStreamConfiguration(PayloadConfiguration):
+    """LMCP afrl.cmasi.VideoStreamConfiguration, type 49."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "VideoStreamConfiguration"
     LMCP_FULL_NAME = "afrl.cmasi.VideoStreamConfiguration"
@@ -1199,6 +1297,8 @@ VideoStreamConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class VideoStreamState(PayloadState):
+    """LMCP afrl.cmasi.VideoStreamState, type 50."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "VideoStreamState"
     LMCP_FULL_NAME = "afrl.cmasi.VideoStreamState"
@@ -1214,6 +1314,8 @@ VideoStreamState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AutomationResponse(LmcpObject):
+    """LMCP afrl.cmasi.AutomationResponse, type 51."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "AutomationResponse"
     LMCP_FULL_NAME = "afrl.cmasi.AutomationResponse"
@@ -1233,6 +1335,8 @@ AutomationResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RemoveZones(LmcpObject):
+    """LMCP afrl.cmasi.RemoveZones, type 52."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "RemoveZones"
     LMCP_FULL_NAME = "afrl.cmasi.RemoveZones"
@@ -1246,6 +1350,8 @@ RemoveZones.LMCP_FIELDS = (FieldSpec("ZoneList", "prim", "int64", array=True),)
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RemoveEntities(LmcpObject):
+    """LMCP afrl.cmasi.RemoveEntities, type 53."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "RemoveEntities"
     LMCP_FULL_NAME = "afrl.cmasi.RemoveEntities"
@@ -1259,6 +1365,8 @@ RemoveEntities.LMCP_FIELDS = (FieldSpec("EntityList", "prim", "int64", array=Tru
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class FlightDirectorAction(NavigationAction):
+    """LMCP afrl.cmasi.FlightDirectorAction, type 54."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "FlightDirectorAction"
     LMCP_FULL_NAME = "afrl.cmasi.FlightDirectorAction"
@@ -1284,6 +1392,8 @@ FlightDirectorAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class WeatherReport(LmcpObject):
+    """LMCP afrl.cmasi.WeatherReport, type 55."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "WeatherReport"
     LMCP_FULL_NAME = "afrl.cmasi.WeatherReport"
@@ -1309,6 +1419,8 @@ WeatherReport.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class FollowPathCommand(VehicleActionCommand):
+    """LMCP afrl.cmasi.FollowPathCommand, type 56."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "FollowPathCommand"
     LMCP_FULL_NAME = "afrl.cmasi.FollowPathCommand"
@@ -1332,6 +1444,8 @@ FollowPathCommand.LMCP_FIELDS = VehicleActionCommand.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PathWaypoint(Waypoint):
+    """LMCP afrl.cmasi.PathWaypoint, type 57."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "PathWaypoint"
     LMCP_FULL_NAME = "afrl.cmasi.PathWaypoint"
@@ -1345,6 +1459,8 @@ PathWaypoint.LMCP_FIELDS = Waypoint.LMCP_FIELDS + (FieldSpec("PauseTime", "prim"
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class StopMovementAction(VehicleAction):
+    """LMCP afrl.cmasi.StopMovementAction, type 58."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "StopMovementAction"
     LMCP_FULL_NAME = "afrl.cmasi.StopMovementAction"
@@ -1360,6 +1476,8 @@ StopMovementAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class WaypointTransfer(LmcpObject):
+    """LMCP afrl.cmasi.WaypointTransfer, type 59."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "WaypointTransfer"
     LMCP_FULL_NAME = "afrl.cmasi.WaypointTransfer"
@@ -1379,6 +1497,8 @@ WaypointTransfer.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PayloadStowAction(LmcpObject):
+    """LMCP afrl.cmasi.PayloadStowAction, type 60."""
+
     LMCP_SERIES = "CMASI"
     LMCP_NAME = "PayloadStowAction"
     LMCP_FULL_NAME = "afrl.cmasi.PayloadStowAction"

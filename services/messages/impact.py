@@ -74,6 +74,8 @@ ImpactPayloadType.LMCP_FULL_NAME = "afrl.impact.ImpactPayloadType"
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PowerConfiguration(cmasi.PayloadConfiguration):
+    """LMCP afrl.impact.PowerConfiguration, type 1."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "PowerConfiguration"
     LMCP_FULL_NAME = "afrl.impact.PowerConfiguration"
@@ -89,6 +91,8 @@ PowerConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RadioConfiguration(cmasi.PayloadConfiguration):
+    """LMCP afrl.impact.RadioConfiguration, type 2."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "RadioConfiguration"
     LMCP_FULL_NAME = "afrl.impact.RadioConfiguration"
@@ -108,6 +112,8 @@ RadioConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RadioTowerConfiguration(cmasi.EntityConfiguration):
+    """LMCP afrl.impact.RadioTowerConfiguration, type 3."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "RadioTowerConfiguration"
     LMCP_FULL_NAME = "afrl.impact.RadioTowerConfiguration"
@@ -127,6 +133,8 @@ RadioTowerConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RadioState(cmasi.PayloadState):
+    """LMCP afrl.impact.RadioState, type 4."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "RadioState"
     LMCP_FULL_NAME = "afrl.impact.RadioState"
@@ -144,6 +152,8 @@ RadioState.LMCP_FIELDS = cmasi.PayloadState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RadioTowerState(cmasi.EntityState):
+    """LMCP afrl.impact.RadioTowerState, type 5."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "RadioTowerState"
     LMCP_FULL_NAME = "afrl.impact.RadioTowerState"
@@ -159,6 +169,8 @@ RadioTowerState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class ImpactPayloadConfiguration(cmasi.PayloadConfiguration):
+    """LMCP afrl.impact.ImpactPayloadConfiguration, type 6."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "ImpactPayloadConfiguration"
     LMCP_FULL_NAME = "afrl.impact.ImpactPayloadConfiguration"
@@ -174,6 +186,8 @@ ImpactPayloadConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS 
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class DeployImpactPayload(cmasi.VehicleAction):
+    """LMCP afrl.impact.DeployImpactPayload, type 7."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "DeployImpactPayload"
     LMCP_FULL_NAME = "afrl.impact.DeployImpactPayload"
@@ -193,6 +207,8 @@ DeployImpactPayload.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PowerPlantState(cmasi.PayloadState):
+    """LMCP afrl.impact.PowerPlantState, type 8."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "PowerPlantState"
     LMCP_FULL_NAME = "afrl.impact.PowerPlantState"
@@ -208,6 +224,8 @@ PowerPlantState.LMCP_FIELDS = cmasi.PayloadState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class BatchRoutePlanRequest(LmcpObject):
+    """LMCP afrl.impact.BatchRoutePlanRequest, type 9."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "BatchRoutePlanRequest"
     LMCP_FULL_NAME = "afrl.impact.BatchRoutePlanRequest"
@@ -235,6 +253,8 @@ BatchRoutePlanRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class BatchRoutePlanResponse(LmcpObject):
+    """LMCP afrl.impact.BatchRoutePlanResponse, type 10."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "BatchRoutePlanResponse"
     LMCP_FULL_NAME = "afrl.impact.BatchRoutePlanResponse"
@@ -252,6 +272,8 @@ BatchRoutePlanResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskTimingPair(LmcpObject):
+    """LMCP afrl.impact.TaskTimingPair, type 11."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "TaskTimingPair"
     LMCP_FULL_NAME = "afrl.impact.TaskTimingPair"
@@ -275,6 +297,8 @@ TaskTimingPair.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class BatchSummaryRequest(LmcpObject):
+    """LMCP afrl.impact.BatchSummaryRequest, type 12."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "BatchSummaryRequest"
     LMCP_FULL_NAME = "afrl.impact.BatchSummaryRequest"
@@ -300,6 +324,8 @@ BatchSummaryRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class BatchSummaryResponse(LmcpObject):
+    """LMCP afrl.impact.BatchSummaryResponse, type 13."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "BatchSummaryResponse"
     LMCP_FULL_NAME = "afrl.impact.BatchSummaryResponse"
@@ -317,6 +343,8 @@ BatchSummaryResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskSummary(LmcpObject):
+    """LMCP afrl.impact.TaskSummary, type 14."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "TaskSummary"
     LMCP_FULL_NAME = "afrl.impact.TaskSummary"
@@ -336,6 +364,8 @@ TaskSummary.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class VehicleSummary(LmcpObject):
+    """LMCP afrl.impact.VehicleSummary, type 15."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "VehicleSummary"
     LMCP_FULL_NAME = "afrl.impact.VehicleSummary"
@@ -375,6 +405,8 @@ VehicleSummary.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SpeedAltPair(LmcpObject):
+    """LMCP afrl.impact.SpeedAltPair, type 16."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "SpeedAltPair"
     LMCP_FULL_NAME = "afrl.impact.SpeedAltPair"
@@ -398,6 +430,8 @@ SpeedAltPair.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class ImpactAutomationRequest(LmcpObject):
+    """LMCP afrl.impact.ImpactAutomationRequest, type 17."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "ImpactAutomationRequest"
     LMCP_FULL_NAME = "afrl.impact.ImpactAutomationRequest"
@@ -423,6 +457,8 @@ ImpactAutomationRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class ImpactAutomationResponse(LmcpObject):
+    """LMCP afrl.impact.ImpactAutomationResponse, type 18."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "ImpactAutomationResponse"
     LMCP_FULL_NAME = "afrl.impact.ImpactAutomationResponse"
@@ -448,6 +484,8 @@ ImpactAutomationResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PointOfInterest(LmcpObject):
+    """LMCP afrl.impact.PointOfInterest, type 19."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "PointOfInterest"
     LMCP_FULL_NAME = "afrl.impact.PointOfInterest"
@@ -471,6 +509,8 @@ PointOfInterest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class LineOfInterest(LmcpObject):
+    """LMCP afrl.impact.LineOfInterest, type 20."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "LineOfInterest"
     LMCP_FULL_NAME = "afrl.impact.LineOfInterest"
@@ -494,6 +534,8 @@ LineOfInterest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AreaOfInterest(LmcpObject):
+    """LMCP afrl.impact.AreaOfInterest, type 21."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "AreaOfInterest"
     LMCP_FULL_NAME = "afrl.impact.AreaOfInterest"
@@ -517,6 +559,8 @@ AreaOfInterest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class ImpactPointSearchTask(cmasi.SearchTask):
+    """LMCP afrl.impact.ImpactPointSearchTask, type 22."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "ImpactPointSearchTask"
     LMCP_FULL_NAME = "afrl.impact.ImpactPointSearchTask"
@@ -540,6 +584,8 @@ ImpactPointSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PatternSearchTask(cmasi.SearchTask):
+    """LMCP afrl.impact.PatternSearchTask, type 23."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "PatternSearchTask"
     LMCP_FULL_NAME = "afrl.impact.PatternSearchTask"
@@ -561,6 +607,8 @@ PatternSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AngledAreaSearchTask(cmasi.SearchTask):
+    """LMCP afrl.impact.AngledAreaSearchTask, type 24."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "AngledAreaSearchTask"
     LMCP_FULL_NAME = "afrl.impact.AngledAreaSearchTask"
@@ -580,6 +628,8 @@ AngledAreaSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class ImpactLineSearchTask(cmasi.SearchTask):
+    """LMCP afrl.impact.ImpactLineSearchTask, type 25."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "ImpactLineSearchTask"
     LMCP_FULL_NAME = "afrl.impact.ImpactLineSearchTask"
@@ -599,6 +649,8 @@ ImpactLineSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class WatchTask(cmasi.SearchTask):
+    """LMCP afrl.impact.WatchTask, type 26."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "WatchTask"
     LMCP_FULL_NAME = "afrl.impact.WatchTask"
@@ -614,6 +666,8 @@ WatchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class MultiVehicleWatchTask(cmasi.SearchTask):
+    """LMCP afrl.impact.MultiVehicleWatchTask, type 27."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "MultiVehicleWatchTask"
     LMCP_FULL_NAME = "afrl.impact.MultiVehicleWatchTask"
@@ -631,6 +685,8 @@ MultiVehicleWatchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class CommRelayTask(cmasi.Task):
+    """LMCP afrl.impact.CommRelayTask, type 28."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "CommRelayTask"
     LMCP_FULL_NAME = "afrl.impact.CommRelayTask"
@@ -650,6 +706,8 @@ CommRelayTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class CordonTask(cmasi.Task):
+    """LMCP afrl.impact.CordonTask, type 29."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "CordonTask"
     LMCP_FULL_NAME = "afrl.impact.CordonTask"
@@ -667,6 +725,8 @@ CordonTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class BlockadeTask(cmasi.Task):
+    """LMCP afrl.impact.BlockadeTask, type 30."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "BlockadeTask"
     LMCP_FULL_NAME = "afrl.impact.BlockadeTask"
@@ -688,6 +748,8 @@ BlockadeTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EscortTask(cmasi.SearchTask):
+    """LMCP afrl.impact.EscortTask, type 31."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "EscortTask"
     LMCP_FULL_NAME = "afrl.impact.EscortTask"
@@ -709,6 +771,8 @@ EscortTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class ConfigurationRequest(LmcpObject):
+    """LMCP afrl.impact.ConfigurationRequest, type 32."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "ConfigurationRequest"
     LMCP_FULL_NAME = "afrl.impact.ConfigurationRequest"
@@ -722,6 +786,8 @@ ConfigurationRequest.LMCP_FIELDS = (FieldSpec("VehicleID", "prim", "int64", arra
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class WaterReport(LmcpObject):
+    """LMCP afrl.impact.WaterReport, type 33."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "WaterReport"
     LMCP_FULL_NAME = "afrl.impact.WaterReport"
@@ -745,6 +811,8 @@ WaterReport.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class WaterZone(cmasi.AbstractZone):
+    """LMCP afrl.impact.WaterZone, type 34."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "WaterZone"
     LMCP_FULL_NAME = "afrl.impact.WaterZone"
@@ -757,6 +825,8 @@ WaterZone.LMCP_FIELDS = cmasi.AbstractZone.LMCP_FIELDS + ()
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PayloadDropTask(cmasi.Task):
+    """LMCP afrl.impact.PayloadDropTask, type 35."""
+
     LMCP_SERIES = "IMPACT"
     LMCP_NAME = "PayloadDropTask"
     LMCP_FULL_NAME = "afrl.impact.PayloadDropTask"

@@ -17,6 +17,8 @@ VERSION = 1
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EntityPerception(LmcpObject):
+    """LMCP afrl.cmasi.perceive.EntityPerception, type 1."""
+
     LMCP_SERIES = "PERCEIVE"
     LMCP_NAME = "EntityPerception"
     LMCP_FULL_NAME = "afrl.cmasi.perceive.EntityPerception"
@@ -54,6 +56,8 @@ EntityPerception.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TrackEntityAction(cmasi.VehicleAction):
+    """LMCP afrl.cmasi.perceive.TrackEntityAction, type 2."""
+
     LMCP_SERIES = "PERCEIVE"
     LMCP_NAME = "TrackEntityAction"
     LMCP_FULL_NAME = "afrl.cmasi.perceive.TrackEntityAction"
@@ -73,6 +77,8 @@ TrackEntityAction.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TrackEntityTask(cmasi.Task):
+    """LMCP afrl.cmasi.perceive.TrackEntityTask, type 3."""
+
     LMCP_SERIES = "PERCEIVE"
     LMCP_NAME = "TrackEntityTask"
     LMCP_FULL_NAME = "afrl.cmasi.perceive.TrackEntityTask"

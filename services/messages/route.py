@@ -17,6 +17,8 @@ VERSION = 4
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GraphNode(LmcpObject):
+    """LMCP uxas.messages.route.GraphNode, type 1."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "GraphNode"
     LMCP_FULL_NAME = "uxas.messages.route.GraphNode"
@@ -36,6 +38,8 @@ GraphNode.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GraphEdge(LmcpObject):
+    """LMCP uxas.messages.route.GraphEdge, type 2."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "GraphEdge"
     LMCP_FULL_NAME = "uxas.messages.route.GraphEdge"
@@ -57,6 +61,8 @@ GraphEdge.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GraphRegion(LmcpObject):
+    """LMCP uxas.messages.route.GraphRegion, type 3."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "GraphRegion"
     LMCP_FULL_NAME = "uxas.messages.route.GraphRegion"
@@ -76,6 +82,8 @@ GraphRegion.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RouteConstraints(LmcpObject):
+    """LMCP uxas.messages.route.RouteConstraints, type 4."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RouteConstraints"
     LMCP_FULL_NAME = "uxas.messages.route.RouteConstraints"
@@ -103,6 +111,8 @@ RouteConstraints.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RouteRequest(LmcpObject):
+    """LMCP uxas.messages.route.RouteRequest, type 5."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RouteRequest"
     LMCP_FULL_NAME = "uxas.messages.route.RouteRequest"
@@ -128,6 +138,8 @@ RouteRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RoutePlanRequest(LmcpObject):
+    """LMCP uxas.messages.route.RoutePlanRequest, type 6."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RoutePlanRequest"
     LMCP_FULL_NAME = "uxas.messages.route.RoutePlanRequest"
@@ -153,6 +165,8 @@ RoutePlanRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RoutePlan(LmcpObject):
+    """LMCP uxas.messages.route.RoutePlan, type 7."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RoutePlan"
     LMCP_FULL_NAME = "uxas.messages.route.RoutePlan"
@@ -174,6 +188,8 @@ RoutePlan.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RoutePlanResponse(LmcpObject):
+    """LMCP uxas.messages.route.RoutePlanResponse, type 8."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RoutePlanResponse"
     LMCP_FULL_NAME = "uxas.messages.route.RoutePlanResponse"
@@ -197,6 +213,8 @@ RoutePlanResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RouteResponse(LmcpObject):
+    """LMCP uxas.messages.route.RouteResponse, type 9."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RouteResponse"
     LMCP_FULL_NAME = "uxas.messages.route.RouteResponse"
@@ -214,6 +232,8 @@ RouteResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EgressRouteRequest(LmcpObject):
+    """LMCP uxas.messages.route.EgressRouteRequest, type 10."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "EgressRouteRequest"
     LMCP_FULL_NAME = "uxas.messages.route.EgressRouteRequest"
@@ -233,6 +253,8 @@ EgressRouteRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EgressRouteResponse(LmcpObject):
+    """LMCP uxas.messages.route.EgressRouteResponse, type 11."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "EgressRouteResponse"
     LMCP_FULL_NAME = "uxas.messages.route.EgressRouteResponse"
@@ -252,6 +274,8 @@ EgressRouteResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RoadPointsConstraints(LmcpObject):
+    """LMCP uxas.messages.route.RoadPointsConstraints, type 12."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RoadPointsConstraints"
     LMCP_FULL_NAME = "uxas.messages.route.RoadPointsConstraints"
@@ -271,6 +295,8 @@ RoadPointsConstraints.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RoadPointsRequest(LmcpObject):
+    """LMCP uxas.messages.route.RoadPointsRequest, type 13."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RoadPointsRequest"
     LMCP_FULL_NAME = "uxas.messages.route.RoadPointsRequest"
@@ -290,6 +316,8 @@ RoadPointsRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RoadPointsResponse(LmcpObject):
+    """LMCP uxas.messages.route.RoadPointsResponse, type 14."""
+
     LMCP_SERIES = "ROUTE"
     LMCP_NAME = "RoadPointsResponse"
     LMCP_FULL_NAME = "uxas.messages.route.RoadPointsResponse"

@@ -17,6 +17,8 @@ VERSION = 9
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class VideoRecord(LmcpObject):
+    """LMCP uxas.messages.uxnative.VideoRecord, type 1."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "VideoRecord"
     LMCP_FULL_NAME = "uxas.messages.uxnative.VideoRecord"
@@ -30,6 +32,8 @@ VideoRecord.LMCP_FIELDS = (FieldSpec("Record", "prim", "bool"),)
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class StartupComplete(LmcpObject):
+    """LMCP uxas.messages.uxnative.StartupComplete, type 2."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "StartupComplete"
     LMCP_FULL_NAME = "uxas.messages.uxnative.StartupComplete"
@@ -42,6 +46,8 @@ StartupComplete.LMCP_FIELDS = ()
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class CreateNewService(LmcpObject):
+    """LMCP uxas.messages.uxnative.CreateNewService, type 3."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "CreateNewService"
     LMCP_FULL_NAME = "uxas.messages.uxnative.CreateNewService"
@@ -77,6 +83,8 @@ CreateNewService.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class KillService(LmcpObject):
+    """LMCP uxas.messages.uxnative.KillService, type 4."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "KillService"
     LMCP_FULL_NAME = "uxas.messages.uxnative.KillService"
@@ -90,6 +98,8 @@ KillService.LMCP_FIELDS = (FieldSpec("ServiceID", "prim", "int64"),)
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class IncrementWaypoint(LmcpObject):
+    """LMCP uxas.messages.uxnative.IncrementWaypoint, type 5."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "IncrementWaypoint"
     LMCP_FULL_NAME = "uxas.messages.uxnative.IncrementWaypoint"
@@ -103,6 +113,8 @@ IncrementWaypoint.LMCP_FIELDS = (FieldSpec("VehicleID", "prim", "int64"),)
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SafeHeadingAction(cmasi.VehicleAction):
+    """LMCP uxas.messages.uxnative.SafeHeadingAction, type 6."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "SafeHeadingAction"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SafeHeadingAction"
@@ -140,6 +152,8 @@ SafeHeadingAction.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EntityLocation(LmcpObject):
+    """LMCP uxas.messages.uxnative.EntityLocation, type 7."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "EntityLocation"
     LMCP_FULL_NAME = "uxas.messages.uxnative.EntityLocation"
@@ -159,6 +173,8 @@ EntityLocation.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class BandwidthTest(EntityLocation):
+    """LMCP uxas.messages.uxnative.BandwidthTest, type 8."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "BandwidthTest"
     LMCP_FULL_NAME = "uxas.messages.uxnative.BandwidthTest"
@@ -176,6 +192,8 @@ BandwidthTest.LMCP_FIELDS = EntityLocation.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class BandwidthReceiveReport(LmcpObject):
+    """LMCP uxas.messages.uxnative.BandwidthReceiveReport, type 9."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "BandwidthReceiveReport"
     LMCP_FULL_NAME = "uxas.messages.uxnative.BandwidthReceiveReport"
@@ -195,6 +213,8 @@ BandwidthReceiveReport.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SubTaskExecution(LmcpObject):
+    """LMCP uxas.messages.uxnative.SubTaskExecution, type 10."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "SubTaskExecution"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SubTaskExecution"
@@ -212,6 +232,8 @@ SubTaskExecution.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SubTaskAssignment(LmcpObject):
+    """LMCP uxas.messages.uxnative.SubTaskAssignment, type 11."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "SubTaskAssignment"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SubTaskAssignment"
@@ -229,6 +251,8 @@ SubTaskAssignment.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AutopilotKeepAlive(LmcpObject):
+    """LMCP uxas.messages.uxnative.AutopilotKeepAlive, type 12."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "AutopilotKeepAlive"
     LMCP_FULL_NAME = "uxas.messages.uxnative.AutopilotKeepAlive"
@@ -254,6 +278,8 @@ AutopilotKeepAlive.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class OnboardStatusReport(LmcpObject):
+    """LMCP uxas.messages.uxnative.OnboardStatusReport, type 13."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "OnboardStatusReport"
     LMCP_FULL_NAME = "uxas.messages.uxnative.OnboardStatusReport"
@@ -283,6 +309,8 @@ OnboardStatusReport.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EntityJoin(LmcpObject):
+    """LMCP uxas.messages.uxnative.EntityJoin, type 14."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "EntityJoin"
     LMCP_FULL_NAME = "uxas.messages.uxnative.EntityJoin"
@@ -300,6 +328,8 @@ EntityJoin.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class EntityExit(LmcpObject):
+    """LMCP uxas.messages.uxnative.EntityExit, type 15."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "EntityExit"
     LMCP_FULL_NAME = "uxas.messages.uxnative.EntityExit"
@@ -317,6 +347,8 @@ EntityExit.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SimulationTimeStepAcknowledgement(LmcpObject):
+    """LMCP uxas.messages.uxnative.SimulationTimeStepAcknowledgement, type 16."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "SimulationTimeStepAcknowledgement"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SimulationTimeStepAcknowledgement"
@@ -334,6 +366,8 @@ SimulationTimeStepAcknowledgement.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SpeedOverrideAction(cmasi.VehicleAction):
+    """LMCP uxas.messages.uxnative.SpeedOverrideAction, type 17."""
+
     LMCP_SERIES = "UXNATIVE"
     LMCP_NAME = "SpeedOverrideAction"
     LMCP_FULL_NAME = "uxas.messages.uxnative.SpeedOverrideAction"

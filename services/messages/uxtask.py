@@ -17,6 +17,8 @@ VERSION = 8
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AssignmentCoordinatorTask(cmasi.Task):
+    """LMCP uxas.messages.task.AssignmentCoordinatorTask, type 1."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "AssignmentCoordinatorTask"
     LMCP_FULL_NAME = "uxas.messages.task.AssignmentCoordinatorTask"
@@ -29,6 +31,8 @@ AssignmentCoordinatorTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + ()
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class RendezvousTask(cmasi.Task):
+    """LMCP uxas.messages.task.RendezvousTask, type 2."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "RendezvousTask"
     LMCP_FULL_NAME = "uxas.messages.task.RendezvousTask"
@@ -46,6 +50,8 @@ RendezvousTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class PlanningState(LmcpObject):
+    """LMCP uxas.messages.task.PlanningState, type 3."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "PlanningState"
     LMCP_FULL_NAME = "uxas.messages.task.PlanningState"
@@ -65,6 +71,8 @@ PlanningState.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AssignmentCoordination(LmcpObject):
+    """LMCP uxas.messages.task.AssignmentCoordination, type 4."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "AssignmentCoordination"
     LMCP_FULL_NAME = "uxas.messages.task.AssignmentCoordination"
@@ -82,6 +90,8 @@ AssignmentCoordination.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class CoordinatedAutomationRequest(LmcpObject):
+    """LMCP uxas.messages.task.CoordinatedAutomationRequest, type 5."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "CoordinatedAutomationRequest"
     LMCP_FULL_NAME = "uxas.messages.task.CoordinatedAutomationRequest"
@@ -103,6 +113,8 @@ CoordinatedAutomationRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskAutomationRequest(LmcpObject):
+    """LMCP uxas.messages.task.TaskAutomationRequest, type 6."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskAutomationRequest"
     LMCP_FULL_NAME = "uxas.messages.task.TaskAutomationRequest"
@@ -124,6 +136,8 @@ TaskAutomationRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskAutomationResponse(LmcpObject):
+    """LMCP uxas.messages.task.TaskAutomationResponse, type 7."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskAutomationResponse"
     LMCP_FULL_NAME = "uxas.messages.task.TaskAutomationResponse"
@@ -143,6 +157,8 @@ TaskAutomationResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class UniqueAutomationRequest(LmcpObject):
+    """LMCP uxas.messages.task.UniqueAutomationRequest, type 8."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "UniqueAutomationRequest"
     LMCP_FULL_NAME = "uxas.messages.task.UniqueAutomationRequest"
@@ -164,6 +180,8 @@ UniqueAutomationRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class UniqueAutomationResponse(LmcpObject):
+    """LMCP uxas.messages.task.UniqueAutomationResponse, type 9."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "UniqueAutomationResponse"
     LMCP_FULL_NAME = "uxas.messages.task.UniqueAutomationResponse"
@@ -183,6 +201,8 @@ UniqueAutomationResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SensorFootprintRequests(LmcpObject):
+    """LMCP uxas.messages.task.SensorFootprintRequests, type 10."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "SensorFootprintRequests"
     LMCP_FULL_NAME = "uxas.messages.task.SensorFootprintRequests"
@@ -200,6 +220,8 @@ SensorFootprintRequests.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class FootprintRequest(LmcpObject):
+    """LMCP uxas.messages.task.FootprintRequest, type 11."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "FootprintRequest"
     LMCP_FULL_NAME = "uxas.messages.task.FootprintRequest"
@@ -225,6 +247,8 @@ FootprintRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SensorFootprint(LmcpObject):
+    """LMCP uxas.messages.task.SensorFootprint, type 12."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "SensorFootprint"
     LMCP_FULL_NAME = "uxas.messages.task.SensorFootprint"
@@ -268,6 +292,8 @@ SensorFootprint.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SensorFootprintResponse(LmcpObject):
+    """LMCP uxas.messages.task.SensorFootprintResponse, type 13."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "SensorFootprintResponse"
     LMCP_FULL_NAME = "uxas.messages.task.SensorFootprintResponse"
@@ -285,6 +311,8 @@ SensorFootprintResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskImplementationRequest(LmcpObject):
+    """LMCP uxas.messages.task.TaskImplementationRequest, type 14."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskImplementationRequest"
     LMCP_FULL_NAME = "uxas.messages.task.TaskImplementationRequest"
@@ -322,6 +350,8 @@ TaskImplementationRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskImplementationResponse(LmcpObject):
+    """LMCP uxas.messages.task.TaskImplementationResponse, type 15."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskImplementationResponse"
     LMCP_FULL_NAME = "uxas.messages.task.TaskImplementationResponse"
@@ -353,6 +383,8 @@ TaskImplementationResponse.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class AssignmentCostMatrix(LmcpObject):
+    """LMCP uxas.messages.task.AssignmentCostMatrix, type 16."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "AssignmentCostMatrix"
     LMCP_FULL_NAME = "uxas.messages.task.AssignmentCostMatrix"
@@ -376,6 +408,8 @@ AssignmentCostMatrix.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskOptionCost(LmcpObject):
+    """LMCP uxas.messages.task.TaskOptionCost, type 17."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskOptionCost"
     LMCP_FULL_NAME = "uxas.messages.task.TaskOptionCost"
@@ -401,6 +435,8 @@ TaskOptionCost.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskAssignment(LmcpObject):
+    """LMCP uxas.messages.task.TaskAssignment, type 18."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskAssignment"
     LMCP_FULL_NAME = "uxas.messages.task.TaskAssignment"
@@ -424,6 +460,8 @@ TaskAssignment.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskAssignmentSummary(LmcpObject):
+    """LMCP uxas.messages.task.TaskAssignmentSummary, type 19."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskAssignmentSummary"
     LMCP_FULL_NAME = "uxas.messages.task.TaskAssignmentSummary"
@@ -443,6 +481,8 @@ TaskAssignmentSummary.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskOption(LmcpObject):
+    """LMCP uxas.messages.task.TaskOption, type 20."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskOption"
     LMCP_FULL_NAME = "uxas.messages.task.TaskOption"
@@ -472,6 +512,8 @@ TaskOption.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskPlanOptions(LmcpObject):
+    """LMCP uxas.messages.task.TaskPlanOptions, type 21."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskPlanOptions"
     LMCP_FULL_NAME = "uxas.messages.task.TaskPlanOptions"
@@ -493,6 +535,8 @@ TaskPlanOptions.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskPause(LmcpObject):
+    """LMCP uxas.messages.task.TaskPause, type 22."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskPause"
     LMCP_FULL_NAME = "uxas.messages.task.TaskPause"
@@ -506,6 +550,8 @@ TaskPause.LMCP_FIELDS = (FieldSpec("TaskID", "prim", "int64"),)
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskResume(LmcpObject):
+    """LMCP uxas.messages.task.TaskResume, type 23."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskResume"
     LMCP_FULL_NAME = "uxas.messages.task.TaskResume"
@@ -525,6 +571,8 @@ TaskResume.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskProgress(LmcpObject):
+    """LMCP uxas.messages.task.TaskProgress, type 24."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskProgress"
     LMCP_FULL_NAME = "uxas.messages.task.TaskProgress"
@@ -546,6 +594,8 @@ TaskProgress.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskProgressRequest(LmcpObject):
+    """LMCP uxas.messages.task.TaskProgressRequest, type 25."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskProgressRequest"
     LMCP_FULL_NAME = "uxas.messages.task.TaskProgressRequest"
@@ -563,6 +613,8 @@ TaskProgressRequest.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskInitialized(LmcpObject):
+    """LMCP uxas.messages.task.TaskInitialized, type 26."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskInitialized"
     LMCP_FULL_NAME = "uxas.messages.task.TaskInitialized"
@@ -576,6 +628,8 @@ TaskInitialized.LMCP_FIELDS = (FieldSpec("TaskID", "prim", "int64"),)
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskActive(LmcpObject):
+    """LMCP uxas.messages.task.TaskActive, type 27."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskActive"
     LMCP_FULL_NAME = "uxas.messages.task.TaskActive"
@@ -595,6 +649,8 @@ TaskActive.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class TaskComplete(LmcpObject):
+    """LMCP uxas.messages.task.TaskComplete, type 28."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "TaskComplete"
     LMCP_FULL_NAME = "uxas.messages.task.TaskComplete"
@@ -614,6 +670,8 @@ TaskComplete.LMCP_FIELDS = (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class CancelTask(LmcpObject):
+    """LMCP uxas.messages.task.CancelTask, type 29."""
+
     LMCP_SERIES = "UXTASK"
     LMCP_NAME = "CancelTask"
     LMCP_FULL_NAME = "uxas.messages.task.CancelTask"

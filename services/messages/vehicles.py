@@ -17,6 +17,8 @@ VERSION = 1
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GroundVehicleConfiguration(cmasi.EntityConfiguration):
+    """LMCP afrl.vehicles.GroundVehicleConfiguration, type 1."""
+
     LMCP_SERIES = "VEHICLES"
     LMCP_NAME = "GroundVehicleConfiguration"
     LMCP_FULL_NAME = "afrl.vehicles.GroundVehicleConfiguration"
@@ -38,6 +40,8 @@ GroundVehicleConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS +
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class GroundVehicleState(cmasi.EntityState):
+    """LMCP afrl.vehicles.GroundVehicleState, type 2."""
+
     LMCP_SERIES = "VEHICLES"
     LMCP_NAME = "GroundVehicleState"
     LMCP_FULL_NAME = "afrl.vehicles.GroundVehicleState"
@@ -50,6 +54,8 @@ GroundVehicleState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + ()
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SurfaceVehicleConfiguration(cmasi.EntityConfiguration):
+    """LMCP afrl.vehicles.SurfaceVehicleConfiguration, type 3."""
+
     LMCP_SERIES = "VEHICLES"
     LMCP_NAME = "SurfaceVehicleConfiguration"
     LMCP_FULL_NAME = "afrl.vehicles.SurfaceVehicleConfiguration"
@@ -75,6 +81,8 @@ SurfaceVehicleConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS 
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class SurfaceVehicleState(cmasi.EntityState):
+    """LMCP afrl.vehicles.SurfaceVehicleState, type 4."""
+
     LMCP_SERIES = "VEHICLES"
     LMCP_NAME = "SurfaceVehicleState"
     LMCP_FULL_NAME = "afrl.vehicles.SurfaceVehicleState"
@@ -92,6 +100,8 @@ SurfaceVehicleState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + (
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class StationarySensorConfiguration(cmasi.EntityConfiguration):
+    """LMCP afrl.vehicles.StationarySensorConfiguration, type 5."""
+
     LMCP_SERIES = "VEHICLES"
     LMCP_NAME = "StationarySensorConfiguration"
     LMCP_FULL_NAME = "afrl.vehicles.StationarySensorConfiguration"
@@ -104,6 +114,8 @@ StationarySensorConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELD
 
 @dataclass(eq=True, kw_only=True, slots=True)
 class StationarySensorState(cmasi.EntityState):
+    """LMCP afrl.vehicles.StationarySensorState, type 6."""
+
     LMCP_SERIES = "VEHICLES"
     LMCP_NAME = "StationarySensorState"
     LMCP_FULL_NAME = "afrl.vehicles.StationarySensorState"

@@ -3,7 +3,6 @@ services that sit around it (coordinator, batch summary, automation diagram)."""
 
 from __future__ import annotations
 
-from services import catalog  # noqa: F401 - registers every service type
 from services.bus import Bus
 from services.clock import Clock
 from services.context import ScenarioContext

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 
-from services import catalog  # noqa: F401 - registers every service type
 from services.bus import Bus
 from services.clock import Clock
 from services.context import ScenarioContext

@@ -10,7 +10,8 @@ import pytest
 from lxml import etree
 
 from gcs.cli import main
-from gcs.diagram import install_diagram_sink, next_number, render
+from gcs.diagram import render
+from gcs.diagram_sink import install_diagram_sink, next_number
 from services.automation_diagram import AutomationDiagram, AutomationDiagramDataService
 from services.bus import Bus
 from services.clock import Clock

@@ -13,7 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from gcs.plan_record import PlanRecord
-from services import catalog  # noqa: F401 - registers every service type
+from services import catalog
 from services.bus import Bus
 from services.clock import Clock
 from services.messages import LmcpObject, cmasi, subtypes
@@ -41,6 +41,7 @@ def _fuzz(examples: int) -> settings:
 
 
 SCENARIO = load_scenario(CFG)
+catalog.import_all()
 SERVICE_CLASSES = sorted({cls for cls in SERVICE_TYPES.values()}, key=lambda c: c.TYPE_NAME)
 
 
