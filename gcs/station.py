@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable
 
 from gcs.flight_end import FlightEnd
+from gcs.flight_health import FleetHealth
 from gcs.flight_record import EventLog, VehicleRecord, note_mode, report_differences
 from gcs.flight_record import min_clearance_m as min_clearance_m  # where the tests find it
 from gcs.link import Fleet, LinkError, LinkEvent, link_status
@@ -28,6 +29,7 @@ from gcs.stream_pacing import pace_streams
 from gcs.targets import cruise_commands
 from gcs.task_progress import Progress
 from gcs.vehicle_commands import VehicleCommands
+from gcs.vehicle_pace import VehiclePace
 from gcs.vehicle_restart import RestartTracker
 from services.bus import BROADCAST, Bus, Envelope
 from services.clock import WallClock
@@ -69,6 +71,7 @@ class Station:
         self.scenario = scenario
         self.world = World.of(scenario)
         self.clock = WallClock(speedup)
+        self.pace = VehiclePace(speedup)  # scenario time never far ahead of the vehicles'
         self.bus = Bus(self.clock, log=log)
         self.record = PlanRecord(self.bus)
         self.run = build(scenario, self.bus)
@@ -98,6 +101,8 @@ class Station:
             scenario.context.frame, self._link_of, self._queue, self._event, self._next_command
         )
         self.ends = FlightEnd.for_station(self, end, ground_ids)  # take-offs, --end
+        publish = lambda m: self.bus.publish(m, sender=GCS)  # noqa: E731
+        self.health = FleetHealth(scenario, self._event, publish, self.ends.holds)
         self.bus.observers.append(self._see)
         if viz is not None:
             frame = scenario.context.frame
@@ -212,6 +217,7 @@ class Station:
                 continue
             self._fenced[vid] = region
             self._flying[vid] = cmd
+            self.health.set_plan(vid, cmd)  # gcs.flight_health judges its legs from here
             self.vehicles.setdefault(vid, VehicleRecord(vid)).uploads.append(report)
             what = "replaced" if report.replaced else "uploaded"
             self._event(
@@ -251,6 +257,7 @@ class Station:
 
     def _state(self, state: cmasi.AirVehicleState) -> None:
         self._restarts.vehicle_time(state)
+        self.pace.see(state.Time)
         self._resume_if_lost(state)
         if state.Time > self.clock.now_ms():
             # scenario time is the vehicles' time: never behind the newest sample
@@ -265,6 +272,7 @@ class Station:
         self.progress.see_state(state, now)
         self.bus.publish(state, sender="gcs")
         self.ends.see_state(state)
+        self.health.see(state, self._link_of(state.ID), self.progress, now)
         self._samples += 1
         if self.viz is not None:
             v = self.viz
@@ -318,7 +326,8 @@ class Station:
                 f"({self.progress.done_text()})",
                 vehicle=vid,
             )
-        return self.ends.finished(self.vehicles, self.progress)
+        ended = self.ends.finished(self.vehicles, self.progress)
+        return ended or self.health.cannot_complete(self.progress)  # crashed: not waited for
 
     def _unanswered(self) -> bool:
         arv = self.run.service("AutomationRequestValidatorService")
@@ -346,14 +355,17 @@ class Station:
         signing_key: bytes | None = None,
         message_timeout_s: float | None = None,
         verify_uploads: bool = False,
+        started: float | None = None,
     ) -> bool:
         """Connect (MAVLink 2 signed with ``signing_key`` if given; ``message_timeout_s`` is
         mavsdk's resend timeout, see gcs.link.Fleet; ``verify_uploads``: download each mission
         back and warn of differences), wait for every scenario vehicle, then run
-        until done; at most ``connect_timeout_s + timeout_s`` wall seconds in all. True if every
-        assigned task completed."""
+        until done; at most ``timeout_s`` wall seconds in all from ``started`` (a
+        time.monotonic(), default now), connecting included: `--timeout` bounds the whole
+        flight. True if every assigned task completed."""
         from mavsdk import log_subscribe
 
+        deadline = (time.monotonic() if started is None else started) + timeout_s
         log_subscribe(_quiet_mavsdk)
         self.fleet = Fleet(
             urls,
@@ -366,8 +378,8 @@ class Station:
         )
         await self.fleet.start()
         try:
-            deadline = time.monotonic() + connect_timeout_s + timeout_s
-            await self.fleet.wait_for(list(self.vehicles), connect_timeout_s)
+            left = max(0.1, deadline - time.monotonic())
+            await self.fleet.wait_for(list(self.vehicles), min(connect_timeout_s, left))
             await self._pace_telemetry()
             self.clock.resync()  # scenario time starts now, as the sims' clocks just did
             self._fly_targets()
@@ -390,8 +402,11 @@ class Station:
                 for bridge in self.fleet.bridges:
                     self._event(f"signing bridge {bridge.url}: {bridge.stats}", "WARNING")
                 return False
-            self.bus.run_until(self.clock.wall_ms())
+            self.bus.run_until(self.pace.limit(self.clock.wall_ms()))
             await asyncio.sleep(0.005)
         self.bus.run_until(self.clock.wall_ms())
+        if self.health.lost:
+            self._event(self.health.end_text(), "ERROR")
+            return False
         self._event(f"all assigned tasks complete ({self.progress.done_text()})")
         return True

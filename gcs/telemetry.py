@@ -36,6 +36,7 @@ ENERGY_RATE_WINDOW_MS = 60_000
 #: Changes of the whole-percent energy kept for the rate: a slow burn (a fuel tank lasting hours)
 #: moves battery_remaining by one percent every few minutes, so the rate spans changes this old.
 ENERGY_HISTORY_MS = 30 * 60_000
+STATUSTEXT_KEPT = 8  # the autopilot's last lines, for the reason of what it just did
 
 
 def body_velocity(
@@ -91,6 +92,9 @@ class TelemetryAssembler:
         self._shown: tuple[int, list[int]] = (0, [])
         self._position: dict = {}
         self.last_time_ms = 0
+        # STATUSTEXT (#253) lines as (vehicle ms, severity, text): an autopilot says why it
+        # changed mode ("Battery 1 is low", "GCS failsafe...") there (gcs.flight_health)
+        self.statustexts: deque[tuple[int, int, str]] = deque(maxlen=STATUSTEXT_KEPT)
 
     def set_mission(self, mission: MissionMap) -> None:
         """Adopt the seq map of a mission the vehicle has just accepted."""
@@ -167,6 +171,12 @@ class TelemetryAssembler:
                 self.heartbeat_seen = True
         elif name == "HOME_POSITION":
             self.home = fields
+        elif name == "STATUSTEXT":
+            text = fields.get("text", "")
+            if not isinstance(text, str):  # a char array decoded as a list
+                text = "".join(chr(c) if isinstance(c, int) else str(c) for c in text)
+            severity = int(fields.get("severity", 6))
+            self.statustexts.append((self.last_time_ms, severity, text.rstrip("\x00").strip()))
         elif name == "EXTENDED_SYS_STATE":
             self.landed_state = int(fields.get("landed_state", 0))
         elif name in ("SYS_STATUS", "BATTERY_STATUS"):

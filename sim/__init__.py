@@ -57,9 +57,12 @@ The vehicle as seen over MAVLink (sim.vehicle.SimVehicle):
       NAV_LOITER_UNLIM/TURNS (param1 turns)/TIME (param1 s from arrival) (param3 radius, sign =
       direction, never tighter than 1.1 turn radii), NAV_TAKEOFF (climb to z), NAV_LAND,
       DO_CHANGE_SPEED, DO_JUMP (param1 item, param2 repeats, -1 for ever; never to home),
-      NAV_RETURN_TO_LAUNCH; frames 5/6 (and 0/3); relative altitudes are above home = the launch
-      altitude. A waypoint counts as reached inside its acceptance radius or when the aircraft
-      passes the line through it square to the leg. MISSION_ITEM_REACHED for each item done;
+      NAV_RETURN_TO_LAUNCH; frames 5/6 (and 0/3); relative altitudes are above home = the ground
+      under the launch point (also for an aircraft started in the air). A waypoint counts as
+      reached inside its acceptance radius or when the aircraft passes the line through it square
+      to the leg; a leg the aircraft is already past the end of (a repeated waypoint, one behind
+      it) starts where the aircraft is (ArduPlane's set_next_WP). MISSION_ITEM_REACHED for each
+      item done;
       MISSION_CURRENT at 1 Hz and on change as the dialect counts; at the end the aircraft RTLs
       (ArduPilot) or circles the last waypoint (PX4; home after an RTL item).
     * Fence: FENCE_POLYGON_VERTEX_INCLUSION/EXCLUSION (param1 vertex count), FENCE_CIRCLE_*

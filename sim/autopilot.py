@@ -10,7 +10,7 @@ from sim import takeoff_landing as tl
 from sim.control import Controller, clamp
 from sim.dialects import Dialect, dialect_for
 from sim.fdm import FdmState
-from sim.geo import LocalFrame, turn_radius
+from sim.geo import LocalFrame, line_path_proportion, turn_radius
 from sim.guidance import L1Guidance
 from sim.modes import SETTABLE, FlightMode
 from sim.nav_state import NavState, Orbit
@@ -300,13 +300,22 @@ class Autopilot:
         return self._loiter_item(item, pos, vel)
 
     def _waypoint(self, item: it.Item, pos, vel) -> tuple[float, float]:
+        """NAV_WAYPOINT: reached inside its acceptance radius, or passed once the aircraft
+        crosses the line through it square to the leg (ArduPlane's verify_nav_wp)."""
+        nav = self._nav
         target = self.item_ne(item)
-        start = self._nav.leg_start or pos
+        if not nav.leg_checked:
+            # ArduPlane's set_next_WP: a leg the aircraft is already past the end of (a
+            # waypoint repeated, or behind it) starts where the aircraft is, so it turns back
+            # along a line whose finish it must cross, never circling a point inside its turn.
+            nav.leg_checked = True
+            if nav.leg_start is None or line_path_proportion(nav.leg_start, target, pos) >= 1.0:
+                nav.leg_start = pos
+        start = nav.leg_start
         radius = item.param2 if item.param2 > 0 else self.setting("wp_radius")
         dist = math.hypot(target[0] - pos[0], target[1] - pos[1])
-        leg = math.hypot(target[0] - start[0], target[1] - start[1])
         bank = self.guidance.line(start, target, pos, vel)
-        passed = leg > 1.0 and self.guidance.along >= leg
+        passed = line_path_proportion(start, target, pos) >= 1.0
         if dist <= radius or passed:
             self._nav.leg_start = target
             self._advance()

@@ -48,3 +48,15 @@ def wrap_360(angle_deg: float) -> float:
 def turn_radius(speed_mps: float, max_bank_deg: float) -> float:
     """Radius of a coordinated level turn at full bank: R = v^2 / (g tan(phi_max))."""
     return speed_mps * speed_mps / (GRAVITY * math.tan(math.radians(max_bank_deg)))
+
+
+def line_path_proportion(
+    a: tuple[float, float], b: tuple[float, float], p: tuple[float, float]
+) -> float:
+    """How far p is along the leg a -> b (0 at a, 1 on the line through b square to the leg), as
+    ArduPilot's Location::line_path_proportion; 1 when a and b coincide (the leg is done)."""
+    dn, de = b[0] - a[0], b[1] - a[1]
+    d2 = dn * dn + de * de
+    if d2 < 1e-3:
+        return 1.0
+    return (dn * (p[0] - a[0]) + de * (p[1] - a[1])) / d2

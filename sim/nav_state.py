@@ -23,6 +23,7 @@ class NavState:
     """Progress through the current mission item."""
 
     leg_start: tuple[float, float] | None = None
+    leg_checked: bool = False  # the waypoint leg's start was checked against the aircraft
     arrived: bool = False  # reached the loiter circle of a loiter item
     turned: float = 0.0  # radians flown round a loiter circle
     last_bearing: float | None = None

@@ -69,7 +69,10 @@ class SimVehicle:
         self.divider = control_divider
         self.dt = self.fdm.dt * control_divider
         self.home_latlon = (init.lat_deg, init.lon_deg)
-        self.home_alt = init.alt_m
+        # Home is on the ground, where a real autopilot armed: an aircraft started in the air
+        # stands for one that took off from the ground under it, so relative (AGL) altitudes
+        # count from that ground, not from the altitude it was started at.
+        self.home_alt = init.alt_m if spec.on_ground else init.ground_alt_m
         self.frame = LocalFrame(init.lat_deg, init.lon_deg)
         radius = math.ceil(1.25 * turn_radius(spec.cruise_speed_mps, spec.max_bank_deg))
         self.dialect = dialect or dialect_for(spec.autopilot)

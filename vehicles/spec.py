@@ -34,7 +34,7 @@ class InitialState:
 
     lat_deg: float
     lon_deg: float
-    alt_m: float  # metres above mean sea level; also the launch (home) altitude
+    alt_m: float  # metres above mean sea level (home is on the ground under it: ground_alt_m)
     heading_deg: float = 0.0
     airspeed_mps: float | None = None  # None: the vehicle's cruise speed
     ground_alt_m: float = 0.0  # terrain elevation under the launch point (MSL)

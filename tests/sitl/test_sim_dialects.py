@@ -30,7 +30,8 @@ def _items(with_dummy: bool) -> list[tuple]:
     f = LocalFrame(INIT.lat_deg, INIT.lon_deg)
     nan = float("nan")
     pts = [(LEG, 0.0), (LEG, LEG), (0.0, LEG)]
-    out = [(6, 16, 0, 30.0, 0, nan, *f.to_latlon(n, e), 0.0) for n, e in pts]
+    up = INIT.alt_m - INIT.ground_alt_m  # level: relative altitudes count from home's ground
+    out = [(6, 16, 0, 30.0, 0, nan, *f.to_latlon(n, e), up) for n, e in pts]
     if with_dummy:
         out.insert(0, (6, 16, 0, 30.0, 0, nan, *f.to_latlon(*DUMMY), 50.0))
     return out
@@ -67,7 +68,8 @@ def test_ardupilot_home_replaces_item_0_which_is_never_flown():
         assert [m.seq for m in got] == [0, 1, 2, 3]
         home = got[0]
         assert (home.x, home.y) == (round(INIT.lat_deg * 1e7), round(INIT.lon_deg * 1e7))
-        assert home.z == pytest.approx(INIT.alt_m) and home.frame == 0  # MSL, as ArduPilot
+        # MSL, as ArduPilot; home is the ground under an aircraft started in the air
+        assert home.z == pytest.approx(INIT.ground_alt_m) and home.frame == 0
         cur = gcs.wait("MISSION_CURRENT", 3.0)
         assert cur.total == 3  # home is left out of the count
         assert gcs.command(176, 1, 10) == mavlink.MAV_RESULT_ACCEPTED  # DO_SET_MODE AUTO

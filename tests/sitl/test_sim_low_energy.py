@@ -62,7 +62,8 @@ def test_low_fuel_returns_home_and_lands(autopilot):
         assert dialect.name == autopilot
         frame = LocalFrame(spec.initial.lat_deg, spec.initial.lon_deg)
         far = [frame.to_latlon(20000.0 * k, 0.0) for k in (1, 2)]
-        items = [(6, 16, 0, 30, 0, float("nan"), lat, lon, 100.0) for lat, lon in far]
+        # 200 m above home, the ground under the start: a 100 m climb from the start altitude
+        items = [(6, 16, 0, 30, 0, float("nan"), lat, lon, 200.0) for lat, lon in far]
         if dialect.home_at_zero:
             items.insert(0, (0, 16, 0, 0, 0, 0, *frame.to_latlon(0.0, 0.0), 100.0))
         assert gcs.upload(items) == 0

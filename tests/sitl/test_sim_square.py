@@ -43,14 +43,16 @@ def _fly(gcs: Gcs, init: vehicles.InitialState) -> None:
         return f.to_latlon(n, e)
 
     nan = float("nan")
-    # Relative and absolute frames, a climb, and a speed change on the third leg.
+    # Relative (above home: the ground under the start) and absolute frames, a climb, and a
+    # speed change on the third leg.
+    up = init.alt_m - init.ground_alt_m
     items = [
         (0, 16, 0, 0, 0, 0, *ll(-SIDE, -SIDE), 0.0),  # item 0: home's slot, replaced on upload
-        (6, 16, 0, RADIUS, 0, nan, *ll(SIDE, 0), 0.0),
-        (6, 16, 0, RADIUS, 0, nan, *ll(SIDE, SIDE), 30.0),
+        (6, 16, 0, RADIUS, 0, nan, *ll(SIDE, 0), up),
+        (6, 16, 0, RADIUS, 0, nan, *ll(SIDE, SIDE), up + 30.0),
         (6, 178, 0, 26.0, -1, 0, 0.0, 0.0, 0.0),
         (5, 16, 0, RADIUS, 0, nan, *ll(0, SIDE), init.alt_m + 30.0),
-        (6, 16, 0, RADIUS, 0, nan, *ll(0, 0), 0.0),
+        (6, 16, 0, RADIUS, 0, nan, *ll(0, 0), up),
     ]
     wps = {1: (SIDE, 0.0), 2: (SIDE, SIDE), 4: (0.0, SIDE), 5: (0.0, 0.0)}
     alt_cmd = {1: 300.0, 2: 330.0, 4: 330.0, 5: 300.0}

@@ -48,8 +48,10 @@ def _msg(m):
     return m
 
 
-def _upload(v: SimVehicle, points: list[tuple[float, float]], z: float = 0.0) -> None:
-    """Upload NAV_WAYPOINTs at local (north, east) points through the mission protocol."""
+def _upload(v: SimVehicle, points: list[tuple[float, float]], z: float | None = None) -> None:
+    """Upload NAV_WAYPOINTs at local (north, east) points through the mission protocol, at z m
+    above home (default: the altitude the vehicle started at; home is the ground under it)."""
+    z = v.spec.initial.alt_m - v.home_alt if z is None else z
     v.mission.handle(_msg(GCS.mission_count_encode(v.sysid, 1, len(points), 0)), 0.0)
     for seq, (n, e) in enumerate(points):
         lat, lon = v.frame.to_latlon(n, e)
