@@ -13,6 +13,7 @@ from gcs.cli_options import (
     diagram_option,
     flight_options,
     signing_option,
+    variation_options,
     wind_option,
 )
 from gcs.plan_record import PlanRecord
@@ -233,6 +234,7 @@ def make_parser() -> argparse.ArgumentParser:
     )
     wind_option(f)
     autopilot_option(f)
+    variation_options(f)
     f.set_defaults(func=_fly_cmd("run_fly"))
 
     s = sub.add_parser("sim", help="run only the simulated aircraft, for an external GCS")
@@ -299,6 +301,10 @@ def make_parser() -> argparse.ArgumentParser:
         help="use IFACE for ZeroMQ/Zyre discovery instead of the cfg's NetworkDevice (e.g. lo)",
     )
     r.set_defaults(func=cmd_run)
+
+    from gcs.campaign.command import add_parser as add_campaign  # its handler imports the rest
+
+    add_campaign(sub)
     return ap
 
 

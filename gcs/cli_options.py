@@ -117,3 +117,54 @@ def flight_options(p: argparse.ArgumentParser) -> None:
         "from what was sent (ArduPilot's home at item 0 excepted)",
     )
     signing_option(p, "sign every message sent and ignore vehicles' messages not signed with it")
+
+
+def _share(text: str) -> float:
+    value = float(text)
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"{text} is not a share between 0 and 1")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    value = float(text)
+    if value < 0 or value != value:
+        raise argparse.ArgumentTypeError(f"{text} must be >= 0")
+    return value
+
+
+def variation_options(p: argparse.ArgumentParser) -> None:
+    """The seeded variations of a flight with our own simulated aircraft (gcs.fly_variations),
+    as regression campaigns fly them (gcs campaign)."""
+    p.add_argument(
+        "--udp-loss",
+        type=_share,
+        default=0.0,
+        metavar="P",
+        help="drop this share of the UDP datagrams each way between the aircraft and the gcs "
+        "(0..1, seeded by --seed; default 0)",
+    )
+    p.add_argument(
+        "--udp-delay-ms",
+        type=_non_negative,
+        default=0.0,
+        metavar="D",
+        help="delay every datagram each way by D scenario milliseconds (D / speed-up on the "
+        "wall clock; default 0)",
+    )
+    p.add_argument(
+        "--start-jitter-m",
+        type=_non_negative,
+        default=0.0,
+        metavar="M",
+        help="start each aircraft up to M metres from its scenario position, in a direction and "
+        "distance drawn from --seed (default 0)",
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        metavar="S",
+        help="seed of --udp-loss and --start-jitter-m: the same seed flies the same variation "
+        "(default 0)",
+    )

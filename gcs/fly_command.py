@@ -7,10 +7,12 @@ import json
 import math
 import socket
 import sys
+import time
 from pathlib import Path
 
 from gcs.bus_log_file import open_log_writer
 from gcs.cli import load_and_warn, report_diagrams, report_faults
+from gcs.fly_variations import FlightVariation, impaired_link, jittered_starts
 from gcs.scenario_vehicles import sim_specs
 from gcs.station import Station, min_clearance_m
 from services.messages import cmasi
@@ -29,7 +31,7 @@ def free_udp_port() -> int:
 
 def flight_json(station: Station) -> dict:
     """The ▶ flight JSON: the plan JSON plus Vehicles, TasksCompleted, Events, and (additions)
-    TasksActive and OnTask."""
+    TasksActive, TasksLost and OnTask."""
     out = station.record.plan_json(station.run)
     out["Vehicles"] = [
         {
@@ -40,12 +42,17 @@ def flight_json(station: Station) -> dict:
             "Replacements": rec.replacements,
             **rec.dialect_json(),
             **station.ends.json_of(vid),  # "End", "Landed" (gcs.flight_end)
+            "EnergyLeftPct": _energy_left_pct(station, vid),
+            "SimTimeMs": _sim_time_ms(station, vid),
+            "Crashed": vid in station.health.crashed,  # gcs.flight_health
+            "LatencyMs": _latency_json(rec.latency_ms),
             "Track": [[t, lat, lon, alt] for t, lat, lon, alt in rec.track],
         }
         for vid, rec in sorted(station.vehicles.items())
     ]
     out["TasksCompleted"] = sorted(station.progress.completed)
     out["TasksActive"] = sorted(station.progress.active)
+    out["TasksLost"] = sorted(station.health.lost)  # their vehicle crashed
     out["OnTask"] = station.progress.on_task_json()
     out["Events"] = [dict(e) for e in station.events]
     return out
@@ -56,6 +63,31 @@ def _waypoints_reached(station: Station, vid: int) -> int:
     if fleet is None or vid not in fleet.vehicles:
         return 0
     return len(fleet.vehicles[vid].progress.waypoints_reached)
+
+
+def _last_state(station: Station, vid: int):
+    link = station.fleet.vehicles.get(vid) if station.fleet is not None else None
+    return getattr(link, "last_state", None)
+
+
+def _energy_left_pct(station: Station, vid: int) -> float | None:
+    """The vehicle's last EnergyAvailable (SYS_STATUS / BATTERY_STATUS), None before any state."""
+    state = _last_state(station, vid)
+    return None if state is None else state.EnergyAvailable
+
+
+def _sim_time_ms(station: Station, vid: int) -> int | None:
+    """The vehicle's own clock at its last state (sim time for our sims): how long it flew, even
+    where a loaded machine kept the sim behind the station's wall-paced clock."""
+    state = _last_state(station, vid)
+    return None if state is None else state.Time
+
+
+def _latency_json(latency_ms: list[int]) -> dict | None:
+    """Telemetry → EntityState latency in scenario ms: {"mean", "max"}, None with no sample."""
+    if not latency_ms:
+        return None
+    return {"mean": sum(latency_ms) / len(latency_ms), "max": max(latency_ms)}
 
 
 def _distance_m(track, frame) -> float:
@@ -118,6 +150,8 @@ def fly_scenario(
     end: str = "loiter",
     autopilot: str | None = None,
     verify_upload: bool = False,
+    variation: FlightVariation | None = None,
+    started: float | None = None,
 ) -> tuple[Station, bool]:
     """Fly a scenario: with simulated aircraft (``urls`` None) or against external vehicles;
     with ``signing_key`` every MAVLink message both ways is signed (the sims' too);
@@ -127,9 +161,13 @@ def fly_scenario(
     ``end`` loiter|rtl|land: what each vehicle does once its plan is flown (gcs.flight_end);
     ``autopilot`` ardupilot|px4: every simulated aircraft keeps that autopilot's conventions
     (None: each vehicle's own, sim.dialects); ``verify_upload``: download each mission back and
-    warn of any item that differs (gcs.vehicle_link.VehicleLink.verify)."""
+    warn of any item that differs (gcs.vehicle_link.VehicleLink.verify); ``variation``: a lossy,
+    delayed link to the simulated aircraft and moved starts (gcs.fly_variations); ``started``:
+    the time.monotonic() ``timeout_s`` counts from (default now), the command's start."""
     from sim.runner import SimProcess
 
+    # ``timeout_s`` bounds the whole flight, the sims' start included
+    started = time.monotonic() if started is None else started
     station_class, extra = Station, {}
     if lmcp_server is not None:
         from gcs.external_planner import ServedStation
@@ -145,6 +183,8 @@ def fly_scenario(
             from dataclasses import replace
 
             specs = [replace(s, autopilot=autopilot) for s in specs]
+        variation = variation or FlightVariation()
+        specs = jittered_starts(specs, variation.start_jitter_m, variation.seed)
         station = station_class(
             scenario,
             speedup=speedup,
@@ -159,15 +199,28 @@ def fly_scenario(
         )
         if urls is not None:
             ok = asyncio.run(
-                station.fly(urls, timeout_s, signing_key=signing_key, verify_uploads=verify_upload)
+                station.fly(
+                    urls,
+                    timeout_s,
+                    signing_key=signing_key,
+                    verify_uploads=verify_upload,
+                    started=started,
+                )
             )
         else:
             port = free_udp_port()
             url = f"udpin://127.0.0.1:{port}"
-            with SimProcess(specs, gcs_port=port, speedup=speedup, signing_key=signing_key):
+            with (
+                impaired_link(port, variation, speedup, timeout_s) as sim_port,
+                SimProcess(specs, gcs_port=sim_port, speedup=speedup, signing_key=signing_key),
+            ):
                 ok = asyncio.run(
                     station.fly(
-                        [url], timeout_s, signing_key=signing_key, verify_uploads=verify_upload
+                        [url],
+                        timeout_s,
+                        signing_key=signing_key,
+                        verify_uploads=verify_upload,
+                        started=started,
                     )
                 )
     finally:
@@ -199,6 +252,7 @@ def report(station: Station, ok: bool, as_json: bool) -> int:
 def run_fly(args) -> int:
     from gcs.diagram_sink import diagrams_for
 
+    started = time.monotonic()  # --timeout counts from here, the scenario's loading included
     scenario = load_and_warn(args.scenario)
     diagrams = diagrams_for(scenario, args.diagram_dir)
     station, ok = fly_scenario(
@@ -215,6 +269,13 @@ def run_fly(args) -> int:
         end=args.end,
         autopilot=getattr(args, "autopilot", None),
         verify_upload=args.verify_upload,
+        variation=FlightVariation(
+            udp_loss=args.udp_loss,
+            udp_delay_ms=args.udp_delay_ms,
+            start_jitter_m=args.start_jitter_m,
+            seed=args.seed,
+        ),
+        started=started,
     )
     report_diagrams(diagrams)
     return report(station, ok, args.json)

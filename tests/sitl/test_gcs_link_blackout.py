@@ -11,8 +11,8 @@ import pytest
 from gcs_link_support import aircraft, flying, free_port, mission_command, run, until
 
 from gcs.link import Fleet, LinkEvent, link_status
+from gcs.network.udp_impairment import ImpairmentProxy
 from services.messages import cmasi
-from tests.udp_impairment import ImpairmentProxy
 
 SPEEDUP = 20.0
 BLACKOUT_S = 10.0

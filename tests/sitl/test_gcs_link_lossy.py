@@ -1,6 +1,6 @@
-"""Lossy links: the seeded impairment proxy (tests/udp_impairment.py) between the gcs and the sim.
-Mission and fence uploads complete at 30 % loss each way, and 05_AssignTasks is flown to all
-tasks complete at 20 % loss each way (250x: ~45 s wall)."""
+"""Lossy links: the seeded impairment proxy (gcs/network/udp_impairment.py) between the gcs
+and the sim. Mission and fence uploads complete at 30 % loss each way, and 05_AssignTasks is
+flown to all tasks complete at 20 % loss each way (250x: ~45 s wall)."""
 
 from __future__ import annotations
 
@@ -13,12 +13,12 @@ from gcs_link_support import aircraft, flying, free_port, mission_command, run
 from test_gcs_link_mission import BOX, TASKS, zones
 
 from gcs.link import Fleet
+from gcs.network.udp_impairment import Impairment, ImpairmentProxy
 from gcs.scenario_vehicles import sim_specs
 from gcs.station import Station
 from services.scenario import load_scenario
 from sim.runner import SimProcess
 from tests.conftest import SCENARIOS
-from tests.udp_impairment import Impairment, ImpairmentProxy
 
 ASSIGN = SCENARIOS / "openuxas/05_AssignTasks/AssignTasks_cfg.xml"
 SPEEDUP = 250.0

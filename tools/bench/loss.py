@@ -20,7 +20,7 @@ from mavsdk import log_subscribe  # noqa: E402
 from test_gcs_link_mission import BOX, TASKS, zones  # noqa: E402
 
 from gcs.link import Fleet, LinkError  # noqa: E402
-from tests.udp_impairment import Impairment, ImpairmentProxy  # noqa: E402
+from gcs.network.udp_impairment import Impairment, ImpairmentProxy  # noqa: E402
 
 RATES = (0.0, 0.1, 0.2, 0.3, 0.5)
 

@@ -1,5 +1,6 @@
-"""A seeded UDP impairment proxy for loopback MAVLink tests: drop, duplicate, reorder and delay
-datagrams in each direction, and black-hole one vehicle for a while.
+"""A seeded UDP impairment proxy for loopback MAVLink links (the tests, and `gcs fly
+--udp-loss` / `--udp-delay-ms`): drop, duplicate, reorder and delay datagrams in each direction,
+and black-hole one vehicle for a while.
 
 The vehicles send to ``listen_port`` (the port they take for the gcs); the proxy forwards each
 vehicle's datagrams to the gcs at ``gcs_port`` from a socket of that vehicle's own, so the gcs's
