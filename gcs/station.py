@@ -275,14 +275,7 @@ class Station:
         self.health.see(state, self._link_of(state.ID), self.progress, now)
         self._samples += 1
         if self.viz is not None:
-            v = self.viz
-            v.set_time(now)
-            v.position(state.ID, loc.Latitude, loc.Longitude)
-            v.scalar(state.ID, "altitude_m", loc.Altitude)
-            v.scalar(state.ID, "airspeed_mps", state.Airspeed)
-            v.scalar(state.ID, "roll_deg", state.Roll)
-            v.scalar(state.ID, "energy_pct", state.EnergyAvailable)
-            v.track_point(state.ID, loc.Latitude, loc.Longitude)
+            self.viz.vehicle_state(now, state)
 
     def _link(self, event: LinkEvent) -> None:
         self.link_events.append(event)

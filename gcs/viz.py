@@ -161,6 +161,18 @@ class Viz:
     def scalar(self, vehicle_id: int, name: str, value: float) -> None:
         self.rec.log(f"telemetry/{name}/{vehicle_id}", rr.Scalars(value))
 
+    def vehicle_state(self, t_ms: int, state: cmasi.AirVehicleState) -> None:
+        """One telemetry sample at scenario time ``t_ms``: position, track and the plotted
+        scalars."""
+        vid, loc = state.ID, state.Location
+        self.set_time(t_ms)
+        self.position(vid, loc.Latitude, loc.Longitude)
+        self.scalar(vid, "altitude_m", loc.Altitude)
+        self.scalar(vid, "airspeed_mps", state.Airspeed)
+        self.scalar(vid, "roll_deg", state.Roll)
+        self.scalar(vid, "energy_pct", state.EnergyAvailable)
+        self.track_point(vid, loc.Latitude, loc.Longitude)
+
     def close(self) -> None:
         for vehicle_id in list(self._track):
             self._flush_track(vehicle_id)

@@ -12,6 +12,8 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+import numpy as np
+
 from gcs.flight_record import min_clearance_m
 from gcs.plan_outputs import World
 from services.scenario import Scenario, load_scenario
@@ -79,8 +81,7 @@ def measure(flight: dict, scenario: Scenario) -> dict:
 
 def fence_breaches(track, world: World, vid: int, frame) -> int:
     """Track samples outside the vehicle's keep-in zones or inside its keep-out zones."""
-    from shapely.geometry import Point
-    from shapely.ops import unary_union
+    import shapely
 
     from services.geometry.zones import zone_polygon
 
@@ -89,17 +90,17 @@ def fence_breaches(track, world: World, vid: int, frame) -> int:
         ins, outs = world.zones_for(request.OperatingRegion, vid)
         keep_in.update((z.ZoneID, z) for z in ins)
         keep_out.update((z.ZoneID, z) for z in outs)
-    allowed = unary_union([zone_polygon(z, frame) for z in keep_in.values()]) if keep_in else None
-    banned = unary_union([zone_polygon(z, frame) for z in keep_out.values()]) if keep_out else None
-    n = 0
-    for _, lat, lon, _ in track:
-        north, east = frame.to_ne(lat, lon)
-        p = Point(east, north)
-        if (allowed is not None and not allowed.covers(p)) or (
-            banned is not None and banned.contains(p)
-        ):
-            n += 1
-    return n
+    if not track or not (keep_in or keep_out):
+        return 0
+    points = shapely.points([frame.to_ne(lat, lon)[::-1] for _, lat, lon, _ in track])
+    bad = np.zeros(len(points), dtype=bool)
+    if keep_in:
+        allowed = shapely.union_all([zone_polygon(z, frame) for z in keep_in.values()])
+        bad |= ~shapely.covers(allowed, points)
+    if keep_out:
+        banned = shapely.union_all([zone_polygon(z, frame) for z in keep_out.values()])
+        bad |= shapely.contains(banned, points)
+    return int(bad.sum())
 
 
 def judge(metrics: dict, expect: dict, has_keep_out: bool = True) -> list[dict]:

@@ -18,11 +18,11 @@ from pathlib import Path
 
 import matplotlib as mpl
 import numpy as np
+import shapely
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
-from matplotlib.path import Path as MplPath
 
 from gcs.diagram import KEEP_OUT, VEHICLE_COLOURS, draw
 from services.automation_diagram import AutomationDiagram, AutomationDiagramDataService
@@ -128,11 +128,8 @@ def least_clearance(track: np.ndarray, keep_out: list[np.ndarray]) -> tuple[floa
     0 inside one. ``track`` is an (n, 2) array of (east, north); None with no zone or point."""
     if not len(track) or not keep_out:
         return None
-    best = np.full(len(track), np.inf)
-    for ring in keep_out:
-        d = _distance_to_ring(track, ring)
-        d[MplPath(ring).contains_points(track)] = 0.0
-        best = np.minimum(best, d)
+    points = shapely.points(track)
+    best = np.min([shapely.distance(shapely.Polygon(ring), points) for ring in keep_out], axis=0)
     k = int(np.argmin(best))
     return float(best[k]), k
 
@@ -141,10 +138,8 @@ def first_breach(track: np.ndarray, keep_in: list[np.ndarray]) -> int | None:
     """Index of the first track point outside every keep-in zone (None: never, or no zone)."""
     if not len(track) or not keep_in:
         return None
-    inside = np.zeros(len(track), dtype=bool)
-    for ring in keep_in:
-        inside |= MplPath(ring).contains_points(track)
-    outside = np.flatnonzero(~inside)
+    allowed = shapely.union_all([shapely.Polygon(ring) for ring in keep_in])
+    outside = np.flatnonzero(~shapely.covers(allowed, shapely.points(track)))
     return int(outside[0]) if len(outside) else None
 
 
@@ -273,21 +268,6 @@ def _draw_tracks(ax, d: AutomationDiagram, tracks: dict[int, np.ndarray]) -> lis
             Line2D([], [], ls="none", marker="*", ms=10, color=BREACH, label="keep-in breach")
         )
     return handles
-
-
-def _distance_to_ring(pts: np.ndarray, ring: np.ndarray) -> np.ndarray:
-    """Each point's distance to the ring's closest edge (the ring closes on itself)."""
-    a = ring
-    ab = np.roll(ring, -1, axis=0) - a  # (m, 2)
-    length2 = np.maximum((ab * ab).sum(axis=1), 1e-12)
-    out = np.empty(len(pts))
-    block = max(1, 200_000 // max(1, len(ring)))  # bounds the (block, m, 2) temporaries
-    for k in range(0, len(pts), block):
-        ap = pts[k : k + block, None, :] - a[None]  # (block, m, 2)
-        t = np.clip((ap * ab[None]).sum(axis=2) / length2, 0.0, 1.0)
-        off = ap - t[..., None] * ab[None]
-        out[k : k + block] = np.sqrt((off * off).sum(axis=2)).min(axis=1)
-    return out
 
 
 def _short(text: str, limit: int) -> str:
