@@ -52,13 +52,14 @@ from mavsdk.asyncio import ComponentType, Configuration, Mavsdk
 import vehicles
 from gcs.mission_items import MissionItem, mission_items
 from gcs.signing_bridge import SigningBridge, signing_url_error
-from gcs.vehicle_link import LinkError, UploadReport, VehicleLink
+from gcs.vehicle_link import LinkError, LinkInterrupted, UploadReport, VehicleLink
 from services.messages import cmasi
 
 __all__ = [
     "Fleet",
     "LinkError",
     "LinkEvent",
+    "LinkInterrupted",
     "UploadReport",
     "VehicleLink",
     "check_url",
@@ -330,6 +331,7 @@ class Fleet:
                 silent = now - v.last_heard
                 if not v.lost and silent > self.lost_after_s:
                     v.lost = True
+                    v.outages += 1
                     self._emit(LinkEvent("lost", v.entity_id, v.sysid, silent))
             await asyncio.sleep(WATCH_PERIOD_S)
 

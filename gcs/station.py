@@ -18,10 +18,10 @@ from collections.abc import Callable
 
 from gcs.flight_end import FlightEnd
 from gcs.flight_health import FleetHealth
-from gcs.flight_record import EventLog, VehicleRecord, note_mode, report_differences
+from gcs.flight_record import EventLog, VehicleRecord, note_mode
 from gcs.flight_record import min_clearance_m as min_clearance_m  # where the tests find it
-from gcs.link import Fleet, LinkError, LinkEvent, link_status
-from gcs.mission_items import fence_items
+from gcs.link import Fleet, LinkEvent, link_status
+from gcs.mission_uploads import MissionUploads
 from gcs.plan_outputs import World
 from gcs.plan_record import PlanRecord
 from gcs.scenario_vehicles import flyable_ids
@@ -30,7 +30,6 @@ from gcs.targets import cruise_commands
 from gcs.task_progress import Progress
 from gcs.vehicle_commands import VehicleCommands
 from gcs.vehicle_pace import VehiclePace
-from gcs.vehicle_restart import RestartTracker
 from services.bus import BROADCAST, Bus, Envelope
 from services.clock import WallClock
 from services.messages import cmasi, uxtask
@@ -88,14 +87,10 @@ class Station:
         self.warnings: list[str] = []  # what went wrong without stopping the flight
         self.fleet: Fleet | None = None
         self._wpm = {s.vehicle_id for s in self.run.services if getattr(s, "TYPE_NAME", "") == WPM}
-        self._region_of: dict[int, int] = {}
-        self._fenced: dict[int, int] = {}
-        self._pending: dict[int, cmasi.MissionCommand] = {}
-        self._uploading: dict[int, asyncio.Task] = {}
         self._samples = 0
-        self._flying: dict[int, cmasi.MissionCommand] = {}  # the command each vehicle flies
-        self._restarts = RestartTracker()  # a vehicle restarted mid-flight (gcs.vehicle_restart)
-        self.resumed = self._restarts.resumed  # (vehicle, CommandID, from waypoint)
+        self.uploads = MissionUploads(self)  # MissionCommands to vehicles (gcs.mission_uploads)
+        self._pending, self._uploading = self.uploads.pending, self.uploads.uploading
+        self.resumed = self.uploads.restarts.resumed  # (vehicle, CommandID, from waypoint)
         self._next_command = itertools.count(GCS_COMMAND_IDS).__next__
         self.commands = VehicleCommands(
             scenario.context.frame, self._link_of, self._queue, self._event, self._next_command
@@ -180,7 +175,7 @@ class Station:
         if self.viz is not None:
             self.viz.plan(cmds)
         for m in cmds:
-            self._region_of[m.VehicleID] = region
+            self.uploads.region_of[m.VehicleID] = region
             if m.VehicleID not in self._wpm:
                 self._queue(m)
 
@@ -192,73 +187,13 @@ class Station:
         return None
 
     def _queue(self, cmd: cmasi.MissionCommand) -> None:
-        if self.ends.holds(cmd.VehicleID):
-            return  # its end of flight has begun (gcs.flight_end)
-        self._pending[cmd.VehicleID] = cmd  # the latest command for a vehicle wins
-        task = self._uploading.get(cmd.VehicleID)
-        if task is None or task.done():
-            self._uploading[cmd.VehicleID] = asyncio.get_running_loop().create_task(
-                self._upload(cmd.VehicleID)
-            )
-
-    async def _upload(self, vid: int) -> None:
-        while vid in self._pending:
-            cmd = self._pending.pop(vid)
-            region = self._region_of.get(vid, 0)
-            fence = None
-            if self._fenced.get(vid) != region:
-                keep_in, keep_out = self.world.zones_for(region, vid)
-                fence = fence_items(keep_in, keep_out, self.scenario.context.frame)
-            try:
-                report = await self.ends.fly(self.fleet, cmd, fence or None)
-            except (LinkError, ValueError) as exc:
-                self.errors.append(str(exc))
-                self._event(f"upload to vehicle {vid} failed: {exc}", "ERROR", vid)
-                continue
-            self._fenced[vid] = region
-            self._flying[vid] = cmd
-            self.health.set_plan(vid, cmd)  # gcs.flight_health judges its legs from here
-            self.vehicles.setdefault(vid, VehicleRecord(vid)).uploads.append(report)
-            what = "replaced" if report.replaced else "uploaded"
-            self._event(
-                f"mission {cmd.CommandID} {what} on vehicle {vid}: {report.items} items"
-                + (f" + {report.fence_items} fence items" if report.fence_items else "")
-                + f" in {report.seconds * 1000:.0f} ms",
-                vehicle=vid,
-            )
-            report_differences(report, self._event)  # --verify-upload (gcs.flight_record)
-            if report.held:
-                self._event(
-                    f"vehicle {vid} is in {report.held}, its autopilot's own decision (a "
-                    f"failsafe?): mission {cmd.CommandID} uploaded but not started",
-                    "WARNING",
-                    vid,
-                )
+        self.uploads.queue(cmd)
 
     # -- the MAVLink side -------------------------------------------------------------------
-    def _resume_if_lost(self, state: cmasi.AirVehicleState) -> None:
-        """A vehicle that reports no mission (or another one) after flying ours lost it, e.g. it
-        restarted: upload its MissionCommand again from the last waypoint it was flying to,
-        with the fence, and start it (gcs.vehicle_restart)."""
-        vid = state.ID
-        uploading = self._uploading.get(vid)
-        busy = vid in self._pending or (uploading is not None and not uploading.done())
-        rest = self._restarts.resumption(state, self._link_of(vid), self._flying.get(vid), busy)
-        if rest is None:
-            return
-        self._fenced.pop(vid, None)  # the fence went with the mission
-        self._event(
-            f"vehicle {vid} reports no mission (restarted?): resuming mission "
-            f"{rest.CommandID} from waypoint {rest.FirstWaypoint}",
-            "WARNING",
-            vid,
-        )
-        self._queue(rest)
-
     def _state(self, state: cmasi.AirVehicleState) -> None:
-        self._restarts.vehicle_time(state)
+        self.uploads.restarts.vehicle_time(state)
         self.pace.see(state.Time)
-        self._resume_if_lost(state)
+        self.uploads.resume_if_lost(state)
         if state.Time > self.clock.now_ms():
             # scenario time is the vehicles' time: never behind the newest sample
             self.clock.set_now(state.Time)
@@ -381,9 +316,7 @@ class Station:
             self.commands.report()
             await self.commands.close()
             await self.ends.close()
-            for task in self._uploading.values():
-                task.cancel()
-            await asyncio.gather(*self._uploading.values(), return_exceptions=True)
+            await self.uploads.close()
             await self.fleet.close()
 
     async def _until_done(self, deadline: float, timeout_s: float) -> bool:

@@ -110,6 +110,11 @@ class TelemetryAssembler:
         return navigation_mode(self.autopilot, self.base_mode, self.custom_mode)
 
     @property
+    def mission_confirmed(self) -> bool:
+        """Whether MISSION_CURRENT has spoken of the mission set last (the vehicle holds it)."""
+        return self._mission_confirmed
+
+    @property
     def in_mission_mode(self) -> bool:
         return self.heartbeat_seen and self.mode == cmasi.NavigationMode.Waypoint
 

@@ -59,6 +59,11 @@ class LinkError(RuntimeError):
     """A vehicle did not answer, or refused what the gcs asked of it."""
 
 
+class LinkInterrupted(LinkError):
+    """The vehicle fell silent while a mission went up or was started (it restarted?): what it
+    holds now is unknown, so the mission goes up again once it is heard (gcs.station)."""
+
+
 @dataclass(frozen=True)
 class UploadReport:
     """What one mission upload did, for the operator and the flight JSON."""
@@ -85,6 +90,7 @@ class VehicleLink:
         self.assembler = TelemetryAssembler(entity_id)
         self.last_heard = time.monotonic()
         self.lost = False
+        self.outages = 0  # times gcs.link.Fleet found it silent: a call across one is void
         self.messages = 0
         self.states = 0
         self.last_state: cmasi.AirVehicleState | None = None
@@ -195,10 +201,14 @@ class VehicleLink:
         timeout_s: float,
         attempts: int = ATTEMPTS,
         cancel: Callable | None = None,
+        done: Callable[[], bool] | None = None,
     ):
         """``_call`` again on a transient failure (a timeout or a cancelled transfer), up to
-        ``attempts`` times; a refusal is raised at once."""
+        ``attempts`` times; a refusal is raised at once. ``done()`` true before a retry: the
+        earlier attempt did its work (only its answer went missing), so none is sent."""
         for attempt in range(1, attempts + 1):
+            if attempt > 1 and done is not None and done():
+                return None
             try:
                 return await self._call(what, make(), timeout_s, cancel)
             except LinkError as e:
@@ -225,6 +235,23 @@ class VehicleLink:
         in every case."""
         if not mission.items:
             raise LinkError(f"{self.name}: MissionCommand {mission.command_id} has no items")
+        outages = self.outages
+        try:
+            return await self._fly(mission, fence, timeout_s, respect_autopilot)
+        except LinkError as e:
+            if self.outages == outages:
+                raise
+            raise LinkInterrupted(
+                f"{self.name} fell silent during mission {mission.command_id}'s upload: {e}"
+            ) from e
+
+    async def _fly(
+        self,
+        mission: MissionMap,
+        fence: Sequence[MissionItem] | None,
+        timeout_s: float,
+        respect_autopilot: bool,
+    ) -> UploadReport:
         held = self.assembler.held_by_autopilot if respect_autopilot else ""
         t0 = time.monotonic()
         if fence:
@@ -336,7 +363,13 @@ class VehicleLink:
         that is not in mission mode soon after gets MAV_CMD_MISSION_START as well."""
         if not self.assembler.base_mode & MAV_MODE_FLAG_SAFETY_ARMED:
             await self._retry("arm", self._action.arm, timeout_s)
-        await self._retry("start mission", self._mission_raw.start_mission, timeout_s)
+        beats = self.assembler.heartbeats
+        await self._retry(
+            "start mission",
+            self._mission_raw.start_mission,
+            timeout_s,
+            done=lambda: self.assembler.heartbeats > beats and self.assembler.in_mission_mode,
+        )
         if await self._wait_mission_mode(MODE_WAIT_S):
             return
         # param1 = first item (MAVLink MAV_CMD_MISSION_START): after ArduPilot's home, 1

@@ -45,6 +45,19 @@ class RestartTracker:
         if busy:
             return None
         link.assembler.mission_lost = False
+        return self._rest(vid, cmd)
+
+    def after_interruption(
+        self, vid: int, cmd: cmasi.MissionCommand, flown: bool
+    ) -> cmasi.MissionCommand:
+        """What to upload again when the vehicle fell silent while ``cmd`` went up or was
+        started: the rest from the last waypoint it was flying to if it had begun to fly
+        ``cmd`` (``flown``), else all of it."""
+        if not flown:
+            return cmd
+        return self._rest(vid, cmd)
+
+    def _rest(self, vid: int, cmd: cmasi.MissionCommand) -> cmasi.MissionCommand:
         numbers = {w.Number for w in cmd.WaypointList}
         first = self._last_wp.get(vid, cmd.FirstWaypoint)
         first = first if first in numbers else cmd.FirstWaypoint
