@@ -202,7 +202,9 @@ def render_module(model: Model, m: Mdm) -> str:
         out += ["", "", f'{e.name}.LMCP_FULL_NAME = "{ns}.{e.name}"', ""]
     for s in _struct_order(m, model):
         base = _ref(model, s.extends, m.series) if s.extends else "LmcpObject"
-        out += ["", "@dataclass(eq=True, kw_only=True, slots=True)", f"class {s.name}({base}):"]
+        # equality and repr come from LmcpObject: generated per class they cost import time
+        dataclass = "@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)"
+        out += ["", dataclass, f"class {s.name}({base}):"]
         # a docstring of its own spares @dataclass an inspect.signature per class (import time)
         out += [
             f'    """LMCP {ns}.{s.name}, type {s.type_id}."""',

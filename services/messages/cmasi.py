@@ -163,7 +163,7 @@ class WaypointTransferMode(LmcpEnum):
 WaypointTransferMode.LMCP_FULL_NAME = "afrl.cmasi.WaypointTransferMode"
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AbstractGeometry(LmcpObject):
     """LMCP afrl.cmasi.AbstractGeometry, type 1."""
 
@@ -177,7 +177,7 @@ class AbstractGeometry(LmcpObject):
 AbstractGeometry.LMCP_FIELDS = ()
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class KeyValuePair(LmcpObject):
     """LMCP afrl.cmasi.KeyValuePair, type 2."""
 
@@ -196,7 +196,7 @@ KeyValuePair.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class Location3D(LmcpObject):
     """LMCP afrl.cmasi.Location3D, type 3."""
 
@@ -219,7 +219,7 @@ Location3D.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PayloadConfiguration(LmcpObject):
     """LMCP afrl.cmasi.PayloadConfiguration, type 5."""
 
@@ -240,7 +240,7 @@ PayloadConfiguration.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PayloadState(LmcpObject):
     """LMCP afrl.cmasi.PayloadState, type 6."""
 
@@ -259,7 +259,7 @@ PayloadState.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class VehicleAction(LmcpObject):
     """LMCP afrl.cmasi.VehicleAction, type 7."""
 
@@ -274,7 +274,7 @@ class VehicleAction(LmcpObject):
 VehicleAction.LMCP_FIELDS = (FieldSpec("AssociatedTaskList", "prim", "int64", array=True),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PayloadAction(VehicleAction):
     """LMCP afrl.cmasi.PayloadAction, type 4."""
 
@@ -289,7 +289,7 @@ class PayloadAction(VehicleAction):
 PayloadAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (FieldSpec("PayloadID", "prim", "int64"),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class Task(LmcpObject):
     """LMCP afrl.cmasi.Task, type 8."""
 
@@ -318,7 +318,7 @@ Task.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SearchTask(Task):
     """LMCP afrl.cmasi.SearchTask, type 9."""
 
@@ -339,7 +339,7 @@ SearchTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AbstractZone(LmcpObject):
     """LMCP afrl.cmasi.AbstractZone, type 10."""
 
@@ -376,7 +376,7 @@ AbstractZone.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EntityConfiguration(LmcpObject):
     """LMCP afrl.cmasi.EntityConfiguration, type 11."""
 
@@ -409,7 +409,7 @@ EntityConfiguration.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class FlightProfile(LmcpObject):
     """LMCP afrl.cmasi.FlightProfile, type 12."""
 
@@ -436,7 +436,7 @@ FlightProfile.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AirVehicleConfiguration(EntityConfiguration):
     """LMCP afrl.cmasi.AirVehicleConfiguration, type 13."""
 
@@ -471,7 +471,7 @@ AirVehicleConfiguration.LMCP_FIELDS = EntityConfiguration.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EntityState(LmcpObject):
     """LMCP afrl.cmasi.EntityState, type 14."""
 
@@ -536,7 +536,7 @@ EntityState.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AirVehicleState(EntityState):
     """LMCP afrl.cmasi.AirVehicleState, type 15."""
 
@@ -559,7 +559,7 @@ AirVehicleState.LMCP_FIELDS = EntityState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class Wedge(LmcpObject):
     """LMCP afrl.cmasi.Wedge, type 16."""
 
@@ -582,7 +582,7 @@ Wedge.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AreaSearchTask(SearchTask):
     """LMCP afrl.cmasi.AreaSearchTask, type 17."""
 
@@ -601,7 +601,7 @@ AreaSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class CameraAction(PayloadAction):
     """LMCP afrl.cmasi.CameraAction, type 18."""
 
@@ -618,7 +618,7 @@ CameraAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class CameraConfiguration(PayloadConfiguration):
     """LMCP afrl.cmasi.CameraConfiguration, type 19."""
 
@@ -647,7 +647,7 @@ CameraConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GimballedPayloadState(PayloadState):
     """LMCP afrl.cmasi.GimballedPayloadState, type 20."""
 
@@ -670,7 +670,7 @@ GimballedPayloadState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class CameraState(GimballedPayloadState):
     """LMCP afrl.cmasi.CameraState, type 21."""
 
@@ -693,7 +693,7 @@ CameraState.LMCP_FIELDS = GimballedPayloadState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class Circle(AbstractGeometry):
     """LMCP afrl.cmasi.Circle, type 22."""
 
@@ -712,7 +712,7 @@ Circle.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GimbalAngleAction(PayloadAction):
     """LMCP afrl.cmasi.GimbalAngleAction, type 23."""
 
@@ -733,7 +733,7 @@ GimbalAngleAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GimbalConfiguration(PayloadConfiguration):
     """LMCP afrl.cmasi.GimbalConfiguration, type 24."""
 
@@ -776,7 +776,7 @@ GimbalConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GimbalScanAction(PayloadAction):
     """LMCP afrl.cmasi.GimbalScanAction, type 25."""
 
@@ -805,7 +805,7 @@ GimbalScanAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GimbalStareAction(PayloadAction):
     """LMCP afrl.cmasi.GimbalStareAction, type 26."""
 
@@ -824,7 +824,7 @@ GimbalStareAction.LMCP_FIELDS = PayloadAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GimbalState(PayloadState):
     """LMCP afrl.cmasi.GimbalState, type 27."""
 
@@ -847,7 +847,7 @@ GimbalState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class KeepInZone(AbstractZone):
     """LMCP afrl.cmasi.KeepInZone, type 29."""
 
@@ -861,7 +861,7 @@ class KeepInZone(AbstractZone):
 KeepInZone.LMCP_FIELDS = AbstractZone.LMCP_FIELDS + ()
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class KeepOutZone(AbstractZone):
     """LMCP afrl.cmasi.KeepOutZone, type 30."""
 
@@ -878,7 +878,7 @@ KeepOutZone.LMCP_FIELDS = AbstractZone.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class LineSearchTask(SearchTask):
     """LMCP afrl.cmasi.LineSearchTask, type 31."""
 
@@ -899,7 +899,7 @@ LineSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class NavigationAction(VehicleAction):
     """LMCP afrl.cmasi.NavigationAction, type 32."""
 
@@ -913,7 +913,7 @@ class NavigationAction(VehicleAction):
 NavigationAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + ()
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GoToWaypointAction(NavigationAction):
     """LMCP afrl.cmasi.GoToWaypointAction, type 28."""
 
@@ -930,7 +930,7 @@ GoToWaypointAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class LoiterAction(NavigationAction):
     """LMCP afrl.cmasi.LoiterAction, type 33."""
 
@@ -961,7 +961,7 @@ LoiterAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class LoiterTask(Task):
     """LMCP afrl.cmasi.LoiterTask, type 34."""
 
@@ -978,7 +978,7 @@ LoiterTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class Waypoint(Location3D):
     """LMCP afrl.cmasi.Waypoint, type 35."""
 
@@ -1013,7 +1013,7 @@ Waypoint.LMCP_FIELDS = Location3D.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class MustFlyTask(Task):
     """LMCP afrl.cmasi.MustFlyTask, type 37."""
 
@@ -1032,7 +1032,7 @@ MustFlyTask.LMCP_FIELDS = Task.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class OperatorSignal(LmcpObject):
     """LMCP afrl.cmasi.OperatorSignal, type 38."""
 
@@ -1049,7 +1049,7 @@ OperatorSignal.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class OperatingRegion(LmcpObject):
     """LMCP afrl.cmasi.OperatingRegion, type 39."""
 
@@ -1070,7 +1070,7 @@ OperatingRegion.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AutomationRequest(LmcpObject):
     """LMCP afrl.cmasi.AutomationRequest, type 40."""
 
@@ -1095,7 +1095,7 @@ AutomationRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PointSearchTask(SearchTask):
     """LMCP afrl.cmasi.PointSearchTask, type 41."""
 
@@ -1116,7 +1116,7 @@ PointSearchTask.LMCP_FIELDS = SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class Polygon(AbstractGeometry):
     """LMCP afrl.cmasi.Polygon, type 42."""
 
@@ -1133,7 +1133,7 @@ Polygon.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class Rectangle(AbstractGeometry):
     """LMCP afrl.cmasi.Rectangle, type 43."""
 
@@ -1156,7 +1156,7 @@ Rectangle.LMCP_FIELDS = AbstractGeometry.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RemoveTasks(LmcpObject):
     """LMCP afrl.cmasi.RemoveTasks, type 44."""
 
@@ -1171,7 +1171,7 @@ class RemoveTasks(LmcpObject):
 RemoveTasks.LMCP_FIELDS = (FieldSpec("TaskList", "prim", "int64", array=True),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class ServiceStatus(LmcpObject):
     """LMCP afrl.cmasi.ServiceStatus, type 45."""
 
@@ -1192,7 +1192,7 @@ ServiceStatus.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SessionStatus(LmcpObject):
     """LMCP afrl.cmasi.SessionStatus, type 46."""
 
@@ -1217,7 +1217,7 @@ SessionStatus.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class VehicleActionCommand(LmcpObject):
     """LMCP afrl.cmasi.VehicleActionCommand, type 47."""
 
@@ -1240,7 +1240,7 @@ VehicleActionCommand.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class MissionCommand(VehicleActionCommand):
     """LMCP afrl.cmasi.MissionCommand, type 36."""
 
@@ -1259,7 +1259,7 @@ MissionCommand.LMCP_FIELDS = VehicleActionCommand.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class VideoStreamAction(VehicleAction):
     """LMCP afrl.cmasi.VideoStreamAction, type 48."""
 
@@ -1278,7 +1278,7 @@ VideoStreamAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class VideoStreamConfiguration(PayloadConfiguration):
     """LMCP afrl.cmasi.VideoStreamConfiguration, type 49."""
 
@@ -1295,7 +1295,7 @@ VideoStreamConfiguration.LMCP_FIELDS = PayloadConfiguration.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class VideoStreamState(PayloadState):
     """LMCP afrl.cmasi.VideoStreamState, type 50."""
 
@@ -1312,7 +1312,7 @@ VideoStreamState.LMCP_FIELDS = PayloadState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AutomationResponse(LmcpObject):
     """LMCP afrl.cmasi.AutomationResponse, type 51."""
 
@@ -1333,7 +1333,7 @@ AutomationResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RemoveZones(LmcpObject):
     """LMCP afrl.cmasi.RemoveZones, type 52."""
 
@@ -1348,7 +1348,7 @@ class RemoveZones(LmcpObject):
 RemoveZones.LMCP_FIELDS = (FieldSpec("ZoneList", "prim", "int64", array=True),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RemoveEntities(LmcpObject):
     """LMCP afrl.cmasi.RemoveEntities, type 53."""
 
@@ -1363,7 +1363,7 @@ class RemoveEntities(LmcpObject):
 RemoveEntities.LMCP_FIELDS = (FieldSpec("EntityList", "prim", "int64", array=True),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class FlightDirectorAction(NavigationAction):
     """LMCP afrl.cmasi.FlightDirectorAction, type 54."""
 
@@ -1390,7 +1390,7 @@ FlightDirectorAction.LMCP_FIELDS = NavigationAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class WeatherReport(LmcpObject):
     """LMCP afrl.cmasi.WeatherReport, type 55."""
 
@@ -1417,7 +1417,7 @@ WeatherReport.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class FollowPathCommand(VehicleActionCommand):
     """LMCP afrl.cmasi.FollowPathCommand, type 56."""
 
@@ -1442,7 +1442,7 @@ FollowPathCommand.LMCP_FIELDS = VehicleActionCommand.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PathWaypoint(Waypoint):
     """LMCP afrl.cmasi.PathWaypoint, type 57."""
 
@@ -1457,7 +1457,7 @@ class PathWaypoint(Waypoint):
 PathWaypoint.LMCP_FIELDS = Waypoint.LMCP_FIELDS + (FieldSpec("PauseTime", "prim", "int64"),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class StopMovementAction(VehicleAction):
     """LMCP afrl.cmasi.StopMovementAction, type 58."""
 
@@ -1474,7 +1474,7 @@ StopMovementAction.LMCP_FIELDS = VehicleAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class WaypointTransfer(LmcpObject):
     """LMCP afrl.cmasi.WaypointTransfer, type 59."""
 
@@ -1495,7 +1495,7 @@ WaypointTransfer.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PayloadStowAction(LmcpObject):
     """LMCP afrl.cmasi.PayloadStowAction, type 60."""
 

@@ -72,7 +72,7 @@ class ImpactPayloadType(LmcpEnum):
 ImpactPayloadType.LMCP_FULL_NAME = "afrl.impact.ImpactPayloadType"
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PowerConfiguration(cmasi.PayloadConfiguration):
     """LMCP afrl.impact.PowerConfiguration, type 1."""
 
@@ -89,7 +89,7 @@ PowerConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RadioConfiguration(cmasi.PayloadConfiguration):
     """LMCP afrl.impact.RadioConfiguration, type 2."""
 
@@ -110,7 +110,7 @@ RadioConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RadioTowerConfiguration(cmasi.EntityConfiguration):
     """LMCP afrl.impact.RadioTowerConfiguration, type 3."""
 
@@ -131,7 +131,7 @@ RadioTowerConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RadioState(cmasi.PayloadState):
     """LMCP afrl.impact.RadioState, type 4."""
 
@@ -150,7 +150,7 @@ RadioState.LMCP_FIELDS = cmasi.PayloadState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RadioTowerState(cmasi.EntityState):
     """LMCP afrl.impact.RadioTowerState, type 5."""
 
@@ -167,7 +167,7 @@ RadioTowerState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class ImpactPayloadConfiguration(cmasi.PayloadConfiguration):
     """LMCP afrl.impact.ImpactPayloadConfiguration, type 6."""
 
@@ -184,7 +184,7 @@ ImpactPayloadConfiguration.LMCP_FIELDS = cmasi.PayloadConfiguration.LMCP_FIELDS 
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class DeployImpactPayload(cmasi.VehicleAction):
     """LMCP afrl.impact.DeployImpactPayload, type 7."""
 
@@ -205,7 +205,7 @@ DeployImpactPayload.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PowerPlantState(cmasi.PayloadState):
     """LMCP afrl.impact.PowerPlantState, type 8."""
 
@@ -222,7 +222,7 @@ PowerPlantState.LMCP_FIELDS = cmasi.PayloadState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class BatchRoutePlanRequest(LmcpObject):
     """LMCP afrl.impact.BatchRoutePlanRequest, type 9."""
 
@@ -251,7 +251,7 @@ BatchRoutePlanRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class BatchRoutePlanResponse(LmcpObject):
     """LMCP afrl.impact.BatchRoutePlanResponse, type 10."""
 
@@ -270,7 +270,7 @@ BatchRoutePlanResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskTimingPair(LmcpObject):
     """LMCP afrl.impact.TaskTimingPair, type 11."""
 
@@ -295,7 +295,7 @@ TaskTimingPair.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class BatchSummaryRequest(LmcpObject):
     """LMCP afrl.impact.BatchSummaryRequest, type 12."""
 
@@ -322,7 +322,7 @@ BatchSummaryRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class BatchSummaryResponse(LmcpObject):
     """LMCP afrl.impact.BatchSummaryResponse, type 13."""
 
@@ -341,7 +341,7 @@ BatchSummaryResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskSummary(LmcpObject):
     """LMCP afrl.impact.TaskSummary, type 14."""
 
@@ -362,7 +362,7 @@ TaskSummary.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class VehicleSummary(LmcpObject):
     """LMCP afrl.impact.VehicleSummary, type 15."""
 
@@ -403,7 +403,7 @@ VehicleSummary.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SpeedAltPair(LmcpObject):
     """LMCP afrl.impact.SpeedAltPair, type 16."""
 
@@ -428,7 +428,7 @@ SpeedAltPair.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class ImpactAutomationRequest(LmcpObject):
     """LMCP afrl.impact.ImpactAutomationRequest, type 17."""
 
@@ -455,7 +455,7 @@ ImpactAutomationRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class ImpactAutomationResponse(LmcpObject):
     """LMCP afrl.impact.ImpactAutomationResponse, type 18."""
 
@@ -482,7 +482,7 @@ ImpactAutomationResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PointOfInterest(LmcpObject):
     """LMCP afrl.impact.PointOfInterest, type 19."""
 
@@ -507,7 +507,7 @@ PointOfInterest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class LineOfInterest(LmcpObject):
     """LMCP afrl.impact.LineOfInterest, type 20."""
 
@@ -532,7 +532,7 @@ LineOfInterest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AreaOfInterest(LmcpObject):
     """LMCP afrl.impact.AreaOfInterest, type 21."""
 
@@ -557,7 +557,7 @@ AreaOfInterest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class ImpactPointSearchTask(cmasi.SearchTask):
     """LMCP afrl.impact.ImpactPointSearchTask, type 22."""
 
@@ -582,7 +582,7 @@ ImpactPointSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PatternSearchTask(cmasi.SearchTask):
     """LMCP afrl.impact.PatternSearchTask, type 23."""
 
@@ -605,7 +605,7 @@ PatternSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AngledAreaSearchTask(cmasi.SearchTask):
     """LMCP afrl.impact.AngledAreaSearchTask, type 24."""
 
@@ -626,7 +626,7 @@ AngledAreaSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class ImpactLineSearchTask(cmasi.SearchTask):
     """LMCP afrl.impact.ImpactLineSearchTask, type 25."""
 
@@ -647,7 +647,7 @@ ImpactLineSearchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class WatchTask(cmasi.SearchTask):
     """LMCP afrl.impact.WatchTask, type 26."""
 
@@ -664,7 +664,7 @@ WatchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class MultiVehicleWatchTask(cmasi.SearchTask):
     """LMCP afrl.impact.MultiVehicleWatchTask, type 27."""
 
@@ -683,7 +683,7 @@ MultiVehicleWatchTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class CommRelayTask(cmasi.Task):
     """LMCP afrl.impact.CommRelayTask, type 28."""
 
@@ -704,7 +704,7 @@ CommRelayTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class CordonTask(cmasi.Task):
     """LMCP afrl.impact.CordonTask, type 29."""
 
@@ -723,7 +723,7 @@ CordonTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class BlockadeTask(cmasi.Task):
     """LMCP afrl.impact.BlockadeTask, type 30."""
 
@@ -746,7 +746,7 @@ BlockadeTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EscortTask(cmasi.SearchTask):
     """LMCP afrl.impact.EscortTask, type 31."""
 
@@ -769,7 +769,7 @@ EscortTask.LMCP_FIELDS = cmasi.SearchTask.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class ConfigurationRequest(LmcpObject):
     """LMCP afrl.impact.ConfigurationRequest, type 32."""
 
@@ -784,7 +784,7 @@ class ConfigurationRequest(LmcpObject):
 ConfigurationRequest.LMCP_FIELDS = (FieldSpec("VehicleID", "prim", "int64", array=True),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class WaterReport(LmcpObject):
     """LMCP afrl.impact.WaterReport, type 33."""
 
@@ -809,7 +809,7 @@ WaterReport.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class WaterZone(cmasi.AbstractZone):
     """LMCP afrl.impact.WaterZone, type 34."""
 
@@ -823,7 +823,7 @@ class WaterZone(cmasi.AbstractZone):
 WaterZone.LMCP_FIELDS = cmasi.AbstractZone.LMCP_FIELDS + ()
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PayloadDropTask(cmasi.Task):
     """LMCP afrl.impact.PayloadDropTask, type 35."""
 

@@ -15,7 +15,7 @@ NAMESPACE = "afrl.cmasi.perceive"
 VERSION = 1
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EntityPerception(LmcpObject):
     """LMCP afrl.cmasi.perceive.EntityPerception, type 1."""
 
@@ -54,7 +54,7 @@ EntityPerception.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TrackEntityAction(cmasi.VehicleAction):
     """LMCP afrl.cmasi.perceive.TrackEntityAction, type 2."""
 
@@ -75,7 +75,7 @@ TrackEntityAction.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TrackEntityTask(cmasi.Task):
     """LMCP afrl.cmasi.perceive.TrackEntityTask, type 3."""
 

@@ -15,7 +15,7 @@ NAMESPACE = "uxas.messages.route"
 VERSION = 4
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GraphNode(LmcpObject):
     """LMCP uxas.messages.route.GraphNode, type 1."""
 
@@ -36,7 +36,7 @@ GraphNode.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GraphEdge(LmcpObject):
     """LMCP uxas.messages.route.GraphEdge, type 2."""
 
@@ -59,7 +59,7 @@ GraphEdge.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GraphRegion(LmcpObject):
     """LMCP uxas.messages.route.GraphRegion, type 3."""
 
@@ -80,7 +80,7 @@ GraphRegion.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RouteConstraints(LmcpObject):
     """LMCP uxas.messages.route.RouteConstraints, type 4."""
 
@@ -109,7 +109,7 @@ RouteConstraints.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RouteRequest(LmcpObject):
     """LMCP uxas.messages.route.RouteRequest, type 5."""
 
@@ -136,7 +136,7 @@ RouteRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RoutePlanRequest(LmcpObject):
     """LMCP uxas.messages.route.RoutePlanRequest, type 6."""
 
@@ -163,7 +163,7 @@ RoutePlanRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RoutePlan(LmcpObject):
     """LMCP uxas.messages.route.RoutePlan, type 7."""
 
@@ -186,7 +186,7 @@ RoutePlan.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RoutePlanResponse(LmcpObject):
     """LMCP uxas.messages.route.RoutePlanResponse, type 8."""
 
@@ -211,7 +211,7 @@ RoutePlanResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RouteResponse(LmcpObject):
     """LMCP uxas.messages.route.RouteResponse, type 9."""
 
@@ -230,7 +230,7 @@ RouteResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EgressRouteRequest(LmcpObject):
     """LMCP uxas.messages.route.EgressRouteRequest, type 10."""
 
@@ -251,7 +251,7 @@ EgressRouteRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EgressRouteResponse(LmcpObject):
     """LMCP uxas.messages.route.EgressRouteResponse, type 11."""
 
@@ -272,7 +272,7 @@ EgressRouteResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RoadPointsConstraints(LmcpObject):
     """LMCP uxas.messages.route.RoadPointsConstraints, type 12."""
 
@@ -293,7 +293,7 @@ RoadPointsConstraints.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RoadPointsRequest(LmcpObject):
     """LMCP uxas.messages.route.RoadPointsRequest, type 13."""
 
@@ -314,7 +314,7 @@ RoadPointsRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RoadPointsResponse(LmcpObject):
     """LMCP uxas.messages.route.RoadPointsResponse, type 14."""
 

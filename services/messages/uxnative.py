@@ -15,7 +15,7 @@ NAMESPACE = "uxas.messages.uxnative"
 VERSION = 9
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class VideoRecord(LmcpObject):
     """LMCP uxas.messages.uxnative.VideoRecord, type 1."""
 
@@ -30,7 +30,7 @@ class VideoRecord(LmcpObject):
 VideoRecord.LMCP_FIELDS = (FieldSpec("Record", "prim", "bool"),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class StartupComplete(LmcpObject):
     """LMCP uxas.messages.uxnative.StartupComplete, type 2."""
 
@@ -44,7 +44,7 @@ class StartupComplete(LmcpObject):
 StartupComplete.LMCP_FIELDS = ()
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class CreateNewService(LmcpObject):
     """LMCP uxas.messages.uxnative.CreateNewService, type 3."""
 
@@ -81,7 +81,7 @@ CreateNewService.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class KillService(LmcpObject):
     """LMCP uxas.messages.uxnative.KillService, type 4."""
 
@@ -96,7 +96,7 @@ class KillService(LmcpObject):
 KillService.LMCP_FIELDS = (FieldSpec("ServiceID", "prim", "int64"),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class IncrementWaypoint(LmcpObject):
     """LMCP uxas.messages.uxnative.IncrementWaypoint, type 5."""
 
@@ -111,7 +111,7 @@ class IncrementWaypoint(LmcpObject):
 IncrementWaypoint.LMCP_FIELDS = (FieldSpec("VehicleID", "prim", "int64"),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SafeHeadingAction(cmasi.VehicleAction):
     """LMCP uxas.messages.uxnative.SafeHeadingAction, type 6."""
 
@@ -150,7 +150,7 @@ SafeHeadingAction.LMCP_FIELDS = cmasi.VehicleAction.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EntityLocation(LmcpObject):
     """LMCP uxas.messages.uxnative.EntityLocation, type 7."""
 
@@ -171,7 +171,7 @@ EntityLocation.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class BandwidthTest(EntityLocation):
     """LMCP uxas.messages.uxnative.BandwidthTest, type 8."""
 
@@ -190,7 +190,7 @@ BandwidthTest.LMCP_FIELDS = EntityLocation.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class BandwidthReceiveReport(LmcpObject):
     """LMCP uxas.messages.uxnative.BandwidthReceiveReport, type 9."""
 
@@ -211,7 +211,7 @@ BandwidthReceiveReport.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SubTaskExecution(LmcpObject):
     """LMCP uxas.messages.uxnative.SubTaskExecution, type 10."""
 
@@ -230,7 +230,7 @@ SubTaskExecution.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SubTaskAssignment(LmcpObject):
     """LMCP uxas.messages.uxnative.SubTaskAssignment, type 11."""
 
@@ -249,7 +249,7 @@ SubTaskAssignment.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AutopilotKeepAlive(LmcpObject):
     """LMCP uxas.messages.uxnative.AutopilotKeepAlive, type 12."""
 
@@ -276,7 +276,7 @@ AutopilotKeepAlive.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class OnboardStatusReport(LmcpObject):
     """LMCP uxas.messages.uxnative.OnboardStatusReport, type 13."""
 
@@ -307,7 +307,7 @@ OnboardStatusReport.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EntityJoin(LmcpObject):
     """LMCP uxas.messages.uxnative.EntityJoin, type 14."""
 
@@ -326,7 +326,7 @@ EntityJoin.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class EntityExit(LmcpObject):
     """LMCP uxas.messages.uxnative.EntityExit, type 15."""
 
@@ -345,7 +345,7 @@ EntityExit.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SimulationTimeStepAcknowledgement(LmcpObject):
     """LMCP uxas.messages.uxnative.SimulationTimeStepAcknowledgement, type 16."""
 
@@ -364,7 +364,7 @@ SimulationTimeStepAcknowledgement.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SpeedOverrideAction(cmasi.VehicleAction):
     """LMCP uxas.messages.uxnative.SpeedOverrideAction, type 17."""
 

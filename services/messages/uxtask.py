@@ -15,7 +15,7 @@ NAMESPACE = "uxas.messages.task"
 VERSION = 8
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AssignmentCoordinatorTask(cmasi.Task):
     """LMCP uxas.messages.task.AssignmentCoordinatorTask, type 1."""
 
@@ -29,7 +29,7 @@ class AssignmentCoordinatorTask(cmasi.Task):
 AssignmentCoordinatorTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + ()
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class RendezvousTask(cmasi.Task):
     """LMCP uxas.messages.task.RendezvousTask, type 2."""
 
@@ -48,7 +48,7 @@ RendezvousTask.LMCP_FIELDS = cmasi.Task.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class PlanningState(LmcpObject):
     """LMCP uxas.messages.task.PlanningState, type 3."""
 
@@ -69,7 +69,7 @@ PlanningState.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AssignmentCoordination(LmcpObject):
     """LMCP uxas.messages.task.AssignmentCoordination, type 4."""
 
@@ -88,7 +88,7 @@ AssignmentCoordination.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class CoordinatedAutomationRequest(LmcpObject):
     """LMCP uxas.messages.task.CoordinatedAutomationRequest, type 5."""
 
@@ -111,7 +111,7 @@ CoordinatedAutomationRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskAutomationRequest(LmcpObject):
     """LMCP uxas.messages.task.TaskAutomationRequest, type 6."""
 
@@ -134,7 +134,7 @@ TaskAutomationRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskAutomationResponse(LmcpObject):
     """LMCP uxas.messages.task.TaskAutomationResponse, type 7."""
 
@@ -155,7 +155,7 @@ TaskAutomationResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class UniqueAutomationRequest(LmcpObject):
     """LMCP uxas.messages.task.UniqueAutomationRequest, type 8."""
 
@@ -178,7 +178,7 @@ UniqueAutomationRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class UniqueAutomationResponse(LmcpObject):
     """LMCP uxas.messages.task.UniqueAutomationResponse, type 9."""
 
@@ -199,7 +199,7 @@ UniqueAutomationResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SensorFootprintRequests(LmcpObject):
     """LMCP uxas.messages.task.SensorFootprintRequests, type 10."""
 
@@ -218,7 +218,7 @@ SensorFootprintRequests.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class FootprintRequest(LmcpObject):
     """LMCP uxas.messages.task.FootprintRequest, type 11."""
 
@@ -245,7 +245,7 @@ FootprintRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SensorFootprint(LmcpObject):
     """LMCP uxas.messages.task.SensorFootprint, type 12."""
 
@@ -290,7 +290,7 @@ SensorFootprint.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SensorFootprintResponse(LmcpObject):
     """LMCP uxas.messages.task.SensorFootprintResponse, type 13."""
 
@@ -309,7 +309,7 @@ SensorFootprintResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskImplementationRequest(LmcpObject):
     """LMCP uxas.messages.task.TaskImplementationRequest, type 14."""
 
@@ -348,7 +348,7 @@ TaskImplementationRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskImplementationResponse(LmcpObject):
     """LMCP uxas.messages.task.TaskImplementationResponse, type 15."""
 
@@ -381,7 +381,7 @@ TaskImplementationResponse.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class AssignmentCostMatrix(LmcpObject):
     """LMCP uxas.messages.task.AssignmentCostMatrix, type 16."""
 
@@ -406,7 +406,7 @@ AssignmentCostMatrix.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskOptionCost(LmcpObject):
     """LMCP uxas.messages.task.TaskOptionCost, type 17."""
 
@@ -433,7 +433,7 @@ TaskOptionCost.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskAssignment(LmcpObject):
     """LMCP uxas.messages.task.TaskAssignment, type 18."""
 
@@ -458,7 +458,7 @@ TaskAssignment.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskAssignmentSummary(LmcpObject):
     """LMCP uxas.messages.task.TaskAssignmentSummary, type 19."""
 
@@ -479,7 +479,7 @@ TaskAssignmentSummary.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskOption(LmcpObject):
     """LMCP uxas.messages.task.TaskOption, type 20."""
 
@@ -510,7 +510,7 @@ TaskOption.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskPlanOptions(LmcpObject):
     """LMCP uxas.messages.task.TaskPlanOptions, type 21."""
 
@@ -533,7 +533,7 @@ TaskPlanOptions.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskPause(LmcpObject):
     """LMCP uxas.messages.task.TaskPause, type 22."""
 
@@ -548,7 +548,7 @@ class TaskPause(LmcpObject):
 TaskPause.LMCP_FIELDS = (FieldSpec("TaskID", "prim", "int64"),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskResume(LmcpObject):
     """LMCP uxas.messages.task.TaskResume, type 23."""
 
@@ -569,7 +569,7 @@ TaskResume.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskProgress(LmcpObject):
     """LMCP uxas.messages.task.TaskProgress, type 24."""
 
@@ -592,7 +592,7 @@ TaskProgress.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskProgressRequest(LmcpObject):
     """LMCP uxas.messages.task.TaskProgressRequest, type 25."""
 
@@ -611,7 +611,7 @@ TaskProgressRequest.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskInitialized(LmcpObject):
     """LMCP uxas.messages.task.TaskInitialized, type 26."""
 
@@ -626,7 +626,7 @@ class TaskInitialized(LmcpObject):
 TaskInitialized.LMCP_FIELDS = (FieldSpec("TaskID", "prim", "int64"),)
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskActive(LmcpObject):
     """LMCP uxas.messages.task.TaskActive, type 27."""
 
@@ -647,7 +647,7 @@ TaskActive.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class TaskComplete(LmcpObject):
     """LMCP uxas.messages.task.TaskComplete, type 28."""
 
@@ -668,7 +668,7 @@ TaskComplete.LMCP_FIELDS = (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class CancelTask(LmcpObject):
     """LMCP uxas.messages.task.CancelTask, type 29."""
 

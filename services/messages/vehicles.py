@@ -15,7 +15,7 @@ NAMESPACE = "afrl.vehicles"
 VERSION = 1
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GroundVehicleConfiguration(cmasi.EntityConfiguration):
     """LMCP afrl.vehicles.GroundVehicleConfiguration, type 1."""
 
@@ -38,7 +38,7 @@ GroundVehicleConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS +
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class GroundVehicleState(cmasi.EntityState):
     """LMCP afrl.vehicles.GroundVehicleState, type 2."""
 
@@ -52,7 +52,7 @@ class GroundVehicleState(cmasi.EntityState):
 GroundVehicleState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + ()
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SurfaceVehicleConfiguration(cmasi.EntityConfiguration):
     """LMCP afrl.vehicles.SurfaceVehicleConfiguration, type 3."""
 
@@ -79,7 +79,7 @@ SurfaceVehicleConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS 
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class SurfaceVehicleState(cmasi.EntityState):
     """LMCP afrl.vehicles.SurfaceVehicleState, type 4."""
 
@@ -98,7 +98,7 @@ SurfaceVehicleState.LMCP_FIELDS = cmasi.EntityState.LMCP_FIELDS + (
 )
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class StationarySensorConfiguration(cmasi.EntityConfiguration):
     """LMCP afrl.vehicles.StationarySensorConfiguration, type 5."""
 
@@ -112,7 +112,7 @@ class StationarySensorConfiguration(cmasi.EntityConfiguration):
 StationarySensorConfiguration.LMCP_FIELDS = cmasi.EntityConfiguration.LMCP_FIELDS + ()
 
 
-@dataclass(eq=True, kw_only=True, slots=True)
+@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)
 class StationarySensorState(cmasi.EntityState):
     """LMCP afrl.vehicles.StationarySensorState, type 6."""
 
