@@ -98,8 +98,8 @@ class MissionUploads:
         self._fenced.pop(vid, None)  # a restarted vehicle lost its fence too
         self._station._event(f"{exc}; uploading it again once the vehicle is heard", "WARNING", vid)
         if vid not in self.pending:  # a newer command for it wins
-            confirmed = link is not None and link.assembler.mission_confirmed
-            self.pending[vid] = self.restarts.after_interruption(vid, cmd, confirmed)
+            begun = link is not None and link.assembler.mission_confirmed
+            self.pending[vid] = self.restarts.rest(vid, cmd) if begun else cmd
         while link is not None and link.lost:
             await asyncio.sleep(0.05)
 

@@ -45,19 +45,11 @@ class RestartTracker:
         if busy:
             return None
         link.assembler.mission_lost = False
-        return self._rest(vid, cmd)
+        return self.rest(vid, cmd)
 
-    def after_interruption(
-        self, vid: int, cmd: cmasi.MissionCommand, flown: bool
-    ) -> cmasi.MissionCommand:
-        """What to upload again when the vehicle fell silent while ``cmd`` went up or was
-        started: the rest from the last waypoint it was flying to if it had begun to fly
-        ``cmd`` (``flown``), else all of it."""
-        if not flown:
-            return cmd
-        return self._rest(vid, cmd)
-
-    def _rest(self, vid: int, cmd: cmasi.MissionCommand) -> cmasi.MissionCommand:
+    def rest(self, vid: int, cmd: cmasi.MissionCommand) -> cmasi.MissionCommand:
+        """``cmd`` from the last waypoint the vehicle reported flying to (its first if that is
+        not one of ``cmd``'s), noted in ``resumed``."""
         numbers = {w.Number for w in cmd.WaypointList}
         first = self._last_wp.get(vid, cmd.FirstWaypoint)
         first = first if first in numbers else cmd.FirstWaypoint

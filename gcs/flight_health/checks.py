@@ -3,6 +3,7 @@ condition holds now, and the words that say so. gcs.flight_health.monitor keeps 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from gcs.flight_health.limits import HealthLimits
@@ -86,7 +87,7 @@ def off_altitude(s: Sample, plan: Plan | None, leg: Leg | None, lim: HealthLimit
 
 
 def _to_go(to: PlanPoint, s: Sample) -> float:
-    return ((to.north - s.north) ** 2 + (to.east - s.east) ** 2) ** 0.5
+    return math.hypot(to.north - s.north, to.east - s.east)
 
 
 def off_track(s: Sample, plan: Plan | None, leg: Leg | None, lim: HealthLimits) -> Verdict:

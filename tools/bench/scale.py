@@ -293,54 +293,6 @@ def growth(title: str, keys: tuple[str, ...], rows: dict, families: dict) -> Non
         )
 
 
-def _size(n: int) -> str:
-    return f"{n / 1e6:9.1f} MB" if n >= 1e6 else f"{n / 1e3:9.1f} kB"
-
-
-LOG_ROUNDS = 3  # each form this many times, interleaved: one run each is VM noise, not overhead
-
-
-def log_overhead(tree: Path, work: Path, timeout_s: float) -> None:
-    """The real `gcs plan` on 8x16p seed 1 without a log, with .jsonl and with .jsonl.zst;
-    each form ``LOG_ROUNDS`` times in turn, the median wall reported."""
-    from tools.bench.scale_world import FAMILIES, write
-
-    cfg = write(FAMILIES["8x16p"], 1, work / "log")
-    env = dict(os.environ, PYTHONPATH=str(tree))
-    print(
-        "\n--log: `gcs plan` on 8x16p seed 1 (target: .jsonl.zst <= 27 MB, overhead <= 1.3x);"
-        f" median of {LOG_ROUNDS} interleaved runs each"
-    )
-    names = (None, "run.jsonl", "run.jsonl.zst")
-    walls: dict[str | None, list[float]] = {n: [] for n in names}
-    codes: dict[str | None, set[str]] = {n: set() for n in names}
-    for _ in range(LOG_ROUNDS):
-        for name in names:
-            cmd = [sys.executable, "-P", "-m", "gcs.cli", "plan", str(cfg), "--json"]
-            log = work / "log" / name if name else None
-            if log is not None:
-                cmd += ["--log", str(log)]
-            t0 = time.perf_counter()
-            try:
-                done = subprocess.run(
-                    cmd, env=env, cwd=work, capture_output=True, timeout=timeout_s, check=False
-                )
-                codes[name].add(str(done.returncode))
-            except subprocess.TimeoutExpired:
-                codes[name].add("timeout")
-            walls[name].append(time.perf_counter() - t0)
-    base = statistics.median(walls[None])
-    for name in names:
-        wall = statistics.median(walls[name])
-        log = work / "log" / name if name else None
-        size = _size(log.stat().st_size) if log and log.exists() else f"{'-':>12}"
-        spread = f"{min(walls[name]):.2f}-{max(walls[name]):.2f}"
-        print(
-            f"  {name or 'no log':<15} wall {wall:6.2f} s ({spread})  x{wall / base:4.2f}"
-            f"  log {size}  exit {','.join(sorted(codes[name]))}"
-        )
-
-
 def main(argv: list[str] | None = None) -> int:
     args_in = sys.argv[1:] if argv is None else argv
     if args_in[:1] == ["--child"]:
@@ -414,6 +366,9 @@ def main(argv: list[str] | None = None) -> int:
         growth("Growth, 2 vehicles: wall vs tasks", GROWTH_TASKS, rows, ALL_FAMILIES)
         growth("Growth: wall vs vehicles", GROWTH_VEHICLES, rows, ALL_FAMILIES)
         if args.log:
+            # here, not at the top: a child runs this file against --tree, which may predate it
+            from tools.bench.scale_log import log_overhead
+
             log_overhead(tree, work, args.timeout)
     return 0
 
