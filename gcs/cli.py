@@ -17,6 +17,7 @@ from gcs.cli_options import (
     wind_option,
 )
 from gcs.plan_record import PlanRecord
+from gcs.process import finish, planning_collector
 from services.bus import Bus
 from services.messages import LmcpError
 from services.runner import build
@@ -72,14 +73,15 @@ def cmd_plan(args: argparse.Namespace) -> int:
     try:
         bus = Bus(log=log)
         record = PlanRecord(bus)
-        run = build(scenario, bus)
-        if run.unimplemented:
-            print(
-                "gcs plan: warning: services not implemented yet (skipped): "
-                + ", ".join(run.unimplemented),
-                file=sys.stderr,
-            )
-        run.run()
+        with planning_collector():
+            run = build(scenario, bus)
+            if run.unimplemented:
+                print(
+                    "gcs plan: warning: services not implemented yet (skipped): "
+                    + ", ".join(run.unimplemented),
+                    file=sys.stderr,
+                )
+            run.run()
     finally:
         if log is not None:
             log.close()
@@ -130,7 +132,8 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from gcs.replay import ReplayError, is_input, logged_responses, replay
 
     try:
-        result = replay(args.log, args.scenario)
+        with planning_collector():
+            result = replay(args.log, args.scenario)
     except ReplayError as exc:
         raise CliError(str(exc)) from None
     warn(result.run.scenario.warnings)
@@ -320,5 +323,10 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
+def console() -> None:
+    """The installed ``gcs`` command: main(), then a quick end (gcs/process.py)."""
+    finish(main())
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

@@ -14,7 +14,6 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
-import networkx as nx
 import numpy as np
 import shapely
 import shapely.ops
@@ -53,6 +52,18 @@ class _Nodes:
         self.to_prev = self.prev - self.xy
         self.to_next = self.next - self.xy
         self.arm = np.hypot(*self.to_prev.T) * np.hypot(*self.to_next.T)
+
+
+def _shortest_paths(weights: np.ndarray) -> np.ndarray:
+    """All-pairs shortest path lengths of a dense weight matrix (Floyd-Warshall, one numpy
+    min-plus step per corner). networkx's floyd_warshall_numpy runs this very loop after
+    converting its graph to the matrix we already hold; importing networkx would cost `gcs
+    plan` 0.15-0.25 s, a fifth of its budget, for this one call (the road network of the
+    OsmPlanner, a real graph, still uses it)."""
+    dist = weights.copy()
+    for k in range(len(dist)):
+        np.minimum(dist, dist[:, k, None] + dist[None, k, :], out=dist)
+    return dist
 
 
 def _polygons(geom: BaseGeometry | None) -> list[Polygon]:
@@ -131,19 +142,13 @@ class VisibilityMap:
         for g in (allowed, blocked, self._test, self._outer, self._guard_in, self._guard_out):
             if g is not None:
                 shapely.prepare(g)
-        self.graph = self._build_graph()
-        n = len(self.nodes.xy)
-        order = list(range(n))
-        self.dist = (
-            nx.floyd_warshall_numpy(self.graph, nodelist=order, weight="weight")
-            if n
-            else np.zeros((0, 0))
-        )
+        self.weights = self._build_graph()
+        self.dist = _shortest_paths(self.weights)
         self._adj = []
-        for i in range(n):
-            nbrs = np.array(sorted(self.graph[i]), dtype=int)
-            weights = np.array([self.graph[i][j]["weight"] for j in nbrs.tolist()])
-            self._adj.append((nbrs, weights))
+        for i, row in enumerate(self.weights):
+            nbrs = np.flatnonzero(np.isfinite(row))
+            nbrs = nbrs[nbrs != i]
+            self._adj.append((nbrs, row[nbrs]))
         self._cache: dict[tuple[float, float], list] = {}
         self._points: dict[tuple[float, float], tuple[str | None, tuple[float, float]]] = {}
         self._legs: dict[tuple, Route | NoRoute] = {}  # vehicles of one region share legs
@@ -167,22 +172,28 @@ class VisibilityMap:
             return False
         return self._guard_out is None or not shapely.intersects(self._guard_out, line)
 
-    def _build_graph(self) -> nx.Graph:
+    def _build_graph(self) -> np.ndarray:
+        """The reduced visibility graph as its weight matrix: corner-to-corner lengths, inf
+        where two corners are not joined, 0 on the diagonal."""
         nodes = self.nodes
         n = len(nodes.xy)
-        g = nx.Graph()
-        g.add_nodes_from(range(n))
+        weights = np.full((n, n), np.inf)
+        np.fill_diagonal(weights, 0.0)
         if n < 2:
-            return g
+            return weights
         i, j = np.triu_indices(n, k=1)
         keep = _tangent(nodes, i, nodes.xy[j]) & _tangent(nodes, j, nodes.xy[i])
         i, j = i[keep], j[keep]
         lines = shapely.linestrings(np.stack([nodes.xy[i], nodes.xy[j]], axis=1))
         ok = self.clear(lines)
         i, j = i[ok], j[ok]
-        w = np.hypot(*(nodes.xy[i] - nodes.xy[j]).T)
-        g.add_weighted_edges_from(zip(i.tolist(), j.tolist(), w.tolist(), strict=True))
-        return g
+        weights[i, j] = weights[j, i] = np.hypot(*(nodes.xy[i] - nodes.xy[j]).T)
+        return weights
+
+    @property
+    def edge_count(self) -> int:
+        """Edges of the visibility graph."""
+        return int(np.isfinite(self.weights).sum() - len(self.weights)) // 2
 
     def _candidates(self, p: np.ndarray) -> list:
         """Graph nodes a point might see along a segment tangent at the node: their indices,

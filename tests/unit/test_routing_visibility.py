@@ -197,6 +197,29 @@ def test_random_regions_routes_stay_in_free_space(case):
             assert keep_in.covers(p), f"{p} outside the keep-in"
 
 
+@settings(max_examples=30, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@given(regions())
+def test_corner_distances_are_the_graphs_shortest_paths(case):
+    """The numpy all-pairs distances equal networkx's Dijkstra over the same visibility graph,
+    and each corner's neighbour list is its row of the graph."""
+    import networkx as nx
+
+    keep_outs, _ = case
+    vmap = VisibilityMap([box(-4000, -4000, 4000, 4000)], keep_outs, clearance=1.0)
+    n = len(vmap.nodes.xy)
+    graph = nx.Graph()
+    graph.add_nodes_from(range(n))
+    i, j = np.nonzero(np.triu(np.isfinite(vmap.weights), k=1))
+    graph.add_weighted_edges_from(zip(i.tolist(), j.tolist(), vmap.weights[i, j].tolist()))
+    assert vmap.edge_count == graph.number_of_edges()
+    for src, lengths in nx.all_pairs_dijkstra_path_length(graph):
+        row = np.full(n, np.inf)
+        row[list(lengths)] = list(lengths.values())
+        np.testing.assert_allclose(vmap.dist[src], row, rtol=1e-12, atol=1e-9)
+    for u in range(n):
+        assert sorted(vmap._adj[u][0].tolist()) == sorted(graph[u])
+
+
 def test_smoothing_rounds_a_free_corner_and_keeps_a_tight_one():
     pts = [(0.0, 0.0), (1000.0, 0.0), (1000.0, 1000.0)]
     rounded = smooth(pts, 100.0, lambda _pts: True, spacing=20.0)

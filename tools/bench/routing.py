@@ -179,7 +179,7 @@ def main() -> None:
     build = time.perf_counter() - t0
     print(
         f"graph build: {len(obstacles)} keep-outs, {nverts} vertices -> "
-        f"{len(vmap.nodes.xy)} nodes, {vmap.graph.number_of_edges()} edges: "
+        f"{len(vmap.nodes.xy)} nodes, {vmap.edge_count} edges: "
         f"{build:.3f} s (target < 0.2 s, ratio {build / 0.2:.2f})"
     )
 

@@ -40,6 +40,7 @@ QUICK_FAMILIES = ("2x16p", "2x32l", "8x16p")
 GROWTH_TASKS = ("2x16p", "2x32p", "2x32l", "2x72l")
 GROWTH_VEHICLES = ("2x16p", "4x32m", "8x16p", "20x200m")
 BIG = "20x200m"
+CLI_ROUNDS = 3  # the real command's wall is this many runs' median: one run is VM noise
 ATBB = "AssignmentTreeBranchBoundService"
 LEG_FIELDS = (
     "VehicleID",
@@ -237,7 +238,8 @@ def reference(row: dict, seconds: float) -> tuple[int | None, int | None]:
 
 
 HEAD = (
-    f"{'family':<9}{'seed':>4}{'plan s':>8}{'req→resp':>9}{'matrix s':>9}{'search s':>9}"
+    f"{'family':<9}{'seed':>4}{'gcs plan':>9}{'plan s':>8}{'req→resp':>9}{'matrix s':>9}"
+    f"{'search s':>9}"
     f"{'RSS MB':>8}{'options':>8}{'legs':>9}{'routes':>9}{'cost':>10}{'OR-Tools':>10}{'ratio':>7}"
 )
 
@@ -249,7 +251,8 @@ def _f(x, fmt: str, width: int) -> str:
 def format_row(key: str, seed: int, r: dict) -> str:
     ratio = r["cost"] / r["ortools"] if r.get("cost") and r.get("ortools") else None
     line = (
-        f"{key:<9}{seed:>4}{_f(r.get('plan_s'), '.2f', 8)}{_f(r.get('total_s'), '.2f', 9)}"
+        f"{key:<9}{seed:>4}{_f(r.get('cli_s'), '.2f', 9)}{_f(r.get('plan_s'), '.2f', 8)}"
+        f"{_f(r.get('total_s'), '.2f', 9)}"
         f"{_f(r.get('matrix_s'), '.2f', 9)}{_f(r.get('search_s'), '.3f', 9)}"
         f"{_f(r.get('rss_mb'), '.0f', 8)}{_f(r.get('options'), 'd', 8)}"
         f"{_f(r.get('legs'), 'd', 9)}{_f(r.get('routes_asked'), 'd', 9)}"
@@ -265,7 +268,8 @@ def growth(title: str, keys: tuple[str, ...], rows: dict, families: dict) -> Non
     matrix (walls) and those with both costs (ratio); ``planned``: seeds with an assignment."""
     print(f"\n{title} (medians over the seeds; ratio over those with an assignment)")
     print(
-        f"  {'family':<9}{'vehicles':>9}{'tasks':>7}{'planned':>8}{'plan s':>8}{'matrix s':>9}"
+        f"  {'family':<9}{'vehicles':>9}{'tasks':>7}{'planned':>8}{'gcs plan':>9}{'plan s':>8}"
+        f"{'matrix s':>9}"
         f"{'search s':>9}{'RSS MB':>8}{'legs':>9}{'ratio':>7}"
     )
     for key in keys:
@@ -286,7 +290,8 @@ def growth(title: str, keys: tuple[str, ...], rows: dict, families: dict) -> Non
             return statistics.median(xs) if xs else None
 
         print(
-            f"{head}{_f(med('plan_s'), '.2f', 8)}{_f(med('matrix_s'), '.2f', 9)}"
+            f"{head}{_f(med('cli_s'), '.2f', 9)}{_f(med('plan_s'), '.2f', 8)}"
+            f"{_f(med('matrix_s'), '.2f', 9)}"
             f"{_f(med('search_s'), '.3f', 9)}{_f(med('rss_mb'), '.0f', 8)}"
             f"{_f(med('legs'), '.0f', 9)}"
             f"{_f(statistics.median(ratios) if ratios else None, '.3f', 7)}"
@@ -297,6 +302,8 @@ def main(argv: list[str] | None = None) -> int:
     args_in = sys.argv[1:] if argv is None else argv
     if args_in[:1] == ["--child"]:
         return child(args_in[1], args_in[2])
+    # here, not at the top: a child runs this file against --tree, which may predate them
+    from tools.bench.scale_log import log_overhead, plan_command
     from tools.bench.scale_world import ALL_FAMILIES, FAMILIES, write
 
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -336,7 +343,8 @@ def main(argv: list[str] | None = None) -> int:
     for k in keys:
         print(f"  {ALL_FAMILIES[k].describe()}")
     print(
-        "plan s: child spawn to end of run (`gcs plan` equivalent, loading included); "
+        f"gcs plan: the real `gcs plan CFG --json`, spawn to exit, median of {CLI_ROUNDS} runs"
+        f" ({BIG}: 1);\nplan s: the measuring child, spawn to end of run (loading included); "
         "req→resp: AutomationRequest to AutomationResponse;\nmatrix s: UniqueAutomationRequest "
         "to AssignmentCostMatrix; search s: the assignment's Seconds; legs: TaskOptionCost "
         "entries; routes: RouteConstraints asked\n"
@@ -349,6 +357,11 @@ def main(argv: list[str] | None = None) -> int:
             for seed in big_seeds if key == BIG else seeds:
                 cfg = write(ALL_FAMILIES[key], seed, work)
                 row = run_child(cfg, tree, args.mem_cap_gb, args.timeout, work)
+                walls = [
+                    plan_command(cfg, tree, work, args.timeout)[0]
+                    for _ in range(1 if key == BIG else CLI_ROUNDS)
+                ]
+                row["cli_s"] = statistics.median(walls)
                 if args.ortools_tree:  # a second child, run only for its matrix
                     ref = run_child(
                         cfg, args.ortools_tree.resolve(), args.mem_cap_gb, args.timeout, work
@@ -366,9 +379,6 @@ def main(argv: list[str] | None = None) -> int:
         growth("Growth, 2 vehicles: wall vs tasks", GROWTH_TASKS, rows, ALL_FAMILIES)
         growth("Growth: wall vs vehicles", GROWTH_VEHICLES, rows, ALL_FAMILIES)
         if args.log:
-            # here, not at the top: a child runs this file against --tree, which may predate it
-            from tools.bench.scale_log import log_overhead
-
             log_overhead(tree, work, args.timeout)
     return 0
 

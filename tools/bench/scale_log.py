@@ -1,5 +1,6 @@
-"""The scale benchmark's ``--log`` part (tools/bench/scale.py): the real `gcs plan` on 8x16p
-seed 1 without a log and with each log form, the overhead as the ratio of median walls."""
+"""The scale benchmark's runs of the real command (tools/bench/scale.py): `gcs plan` as a user
+starts it, timed from spawn to exit, on each row; and ``--log``: 8x16p seed 1 without a log and
+with each log form, the overhead as the ratio of median walls."""
 
 from __future__ import annotations
 
@@ -18,13 +19,32 @@ def _size(n: int) -> str:
 LOG_ROUNDS = 3  # each form this many times, interleaved: one run each is VM noise, not overhead
 
 
+def plan_command(
+    cfg: Path, tree: Path, work: Path, timeout_s: float, log: Path | None = None
+) -> tuple[float, str]:
+    """One `gcs plan CFG --json` of ``tree`` (its ``python -m gcs.cli``, as the installed
+    command runs it), spawn to exit: (wall s, exit status or "timeout")."""
+    cmd = [sys.executable, "-P", "-m", "gcs.cli", "plan", str(cfg), "--json"]
+    if log is not None:
+        cmd += ["--log", str(log)]
+    env = dict(os.environ, PYTHONPATH=str(tree))
+    t0 = time.perf_counter()
+    try:
+        done = subprocess.run(
+            cmd, env=env, cwd=work, capture_output=True, timeout=timeout_s, check=False
+        )
+        code = str(done.returncode)
+    except subprocess.TimeoutExpired:
+        code = "timeout"
+    return time.perf_counter() - t0, code
+
+
 def log_overhead(tree: Path, work: Path, timeout_s: float) -> None:
     """The real `gcs plan` on 8x16p seed 1 without a log, with .jsonl and with .jsonl.zst;
     each form ``LOG_ROUNDS`` times in turn, the median wall reported."""
     from tools.bench.scale_world import FAMILIES, write
 
     cfg = write(FAMILIES["8x16p"], 1, work / "log")
-    env = dict(os.environ, PYTHONPATH=str(tree))
     print(
         "\n--log: `gcs plan` on 8x16p seed 1 (target: .jsonl.zst <= 27 MB, overhead <= 1.3x);"
         f" median of {LOG_ROUNDS} interleaved runs each"
@@ -34,19 +54,10 @@ def log_overhead(tree: Path, work: Path, timeout_s: float) -> None:
     codes: dict[str | None, set[str]] = {n: set() for n in names}
     for _ in range(LOG_ROUNDS):
         for name in names:
-            cmd = [sys.executable, "-P", "-m", "gcs.cli", "plan", str(cfg), "--json"]
             log = work / "log" / name if name else None
-            if log is not None:
-                cmd += ["--log", str(log)]
-            t0 = time.perf_counter()
-            try:
-                done = subprocess.run(
-                    cmd, env=env, cwd=work, capture_output=True, timeout=timeout_s, check=False
-                )
-                codes[name].add(str(done.returncode))
-            except subprocess.TimeoutExpired:
-                codes[name].add("timeout")
-            walls[name].append(time.perf_counter() - t0)
+            wall, code = plan_command(cfg, tree, work, timeout_s, log)
+            walls[name].append(wall)
+            codes[name].add(code)
     base = statistics.median(walls[None])
     for name in names:
         wall = statistics.median(walls[name])
