@@ -204,10 +204,13 @@ class VisibilityMap:
             return hit
         cand = np.flatnonzero(_tangent(self.nodes, np.arange(len(self.nodes.xy)), p))
         entry = [cand, np.hypot(*(self.nodes.xy[cand] - p).T), np.full(len(cand), -1, np.int8)]
+        self._remember_candidates(key, entry)
+        return entry
+
+    def _remember_candidates(self, key: tuple[float, float], entry: list) -> None:
         if len(self._cache) >= self.cache_size:
             self._cache.pop(next(iter(self._cache)))
         self._cache[key] = entry
-        return entry
 
     def _sees(self, p: np.ndarray, entry: list, rows: np.ndarray) -> np.ndarray:
         """Visibility of the candidate nodes ``rows`` from p, tested once and remembered."""

@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 import shapely
 
-from services.geometry.visibility import VisibilityMap
+from services.geometry.visibility import VisibilityMap, _tangent
 
 NO_ROUTE = -1.0
 
@@ -83,32 +83,54 @@ def _straight(vmap: VisibilityMap, proj: np.ndarray, s: np.ndarray, e: np.ndarra
 def _around(vmap: VisibilityMap, proj: np.ndarray, s: np.ndarray, e: np.ndarray) -> np.ndarray:
     """Shortest length through the graph (s → entry node … exit node → e) of each leg; inf
     where no visible node pair connects them."""
-    n = len(vmap.nodes.xy)
     points = np.unique(np.concatenate([s, e]))
-    reach = {int(p): _reach(vmap, proj[p], n) for p in points}
+    reach = _reach_rows(vmap, proj[points])
     out = np.full(len(s), np.inf)
     order = np.argsort(s, kind="stable")
     starts, first = np.unique(s[order], return_index=True)
     bounds = [*first[1:], len(order)]
     for src, lo, hi in zip(starts.tolist(), first.tolist(), bounds, strict=True):
         rows = order[lo:hi]
-        from_s = reach[src]
+        from_s = reach[np.searchsorted(points, src)]
         seen = np.flatnonzero(np.isfinite(from_s))
         if not len(seen):
             continue
         d_s = np.min(from_s[seen, None] + vmap.dist[seen], axis=0)
-        into = np.stack([reach[int(p)] for p in e[rows]])
+        into = reach[np.searchsorted(points, e[rows])]
         out[rows] = np.min(d_s[None, :] + into, axis=1)
     return out
 
 
-def _reach(vmap: VisibilityMap, p: np.ndarray, n: int) -> np.ndarray:
-    """Distance from p to every graph node it sees along a tangent segment, inf elsewhere: the
-    candidates and visibility memo that route() uses."""
-    entry = vmap._candidates(p)
-    cand, dist = entry[0], entry[1]
-    row = np.full(n, np.inf)
-    if len(cand):
-        seen = vmap._sees(p, entry, np.arange(len(cand)))
-        row[cand[seen]] = dist[seen]
-    return row
+REACH_CHUNK = 1024  # points per vectorised tangent test: (chunk, nodes, 2) floats at a time
+
+
+def _reach_rows(vmap: VisibilityMap, pts: np.ndarray) -> np.ndarray:
+    """For each point, its distance to every graph node it sees along a tangent segment (inf
+    elsewhere): what route() reads from its per-point candidates and visibility memo. Points
+    the memo holds are read from it; the others are tested together, one tangent test and
+    one visibility test for all of them, and their memo entries are left as route() would
+    have left them."""
+    n = len(vmap.nodes.xy)
+    out = np.full((len(pts), n), np.inf)
+    fresh = []
+    for k, p in enumerate(pts):
+        entry = vmap._cache.get((float(p[0]), float(p[1])))
+        if entry is None:
+            fresh.append(k)
+        elif len(entry[0]):
+            seen = vmap._sees(p, entry, np.arange(len(entry[0])))
+            out[k, entry[0][seen]] = entry[1][seen]
+    nodes = np.arange(n)[None, :]
+    for lo in range(0, len(fresh), REACH_CHUNK):
+        rows = np.array(fresh[lo : lo + REACH_CHUNK])
+        p = pts[rows]
+        pi, ni = np.nonzero(_tangent(vmap.nodes, nodes, p[:, None, :]))  # row-major: pi sorted
+        ends = vmap.nodes.xy[ni]
+        dist = np.hypot(*(ends - p[pi]).T)
+        seen = vmap.clear(shapely.linestrings(np.stack([p[pi], ends], axis=1)))
+        out[rows[pi[seen]], ni[seen]] = dist[seen]
+        cut = np.searchsorted(pi, np.arange(1, len(rows)))
+        per_point = zip(np.split(ni, cut), np.split(dist, cut), np.split(seen, cut), strict=True)
+        for q, (cand, d, vis) in zip(p.tolist(), per_point, strict=True):
+            vmap._remember_candidates((q[0], q[1]), [cand, d, vis.astype(np.int8)])
+    return out

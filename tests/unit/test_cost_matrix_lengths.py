@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from shapely.geometry import Polygon, box
@@ -90,3 +91,29 @@ def test_batch_lengths_without_keep_ins_and_with_none_at_all():
                 assert abs(length - want.length) <= 1e-6
         assert routed >= 16  # most legs have a route; the point inside a keep-out has none
     assert leg_lengths(VisibilityMap(), []).shape == (0,)
+
+
+@settings(max_examples=40, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@given(worlds())
+def test_batches_reuse_and_leave_the_memo_route_would(case):
+    """A second batch reads the points the first (and single routes between) left in the
+    per-point memo; every memo entry is the one route() makes for that point."""
+    keep_in, keep_outs, pts = case
+    single = VisibilityMap([keep_in], keep_outs, clearance=CLEARANCE)
+    batch = VisibilityMap([keep_in], keep_outs, clearance=CLEARANCE)
+    half = pts[: len(pts) // 2]
+    leg_lengths(batch, [(a, b) for a in half for b in half])
+    batch.route(pts[-1], pts[0])
+    legs = [(a, b) for a in pts for b in pts]
+    got = leg_lengths(batch, legs)
+    for (a, b), length in zip(legs, got.tolist(), strict=True):
+        want = single.route(a, b)
+        assert length == (NO_ROUTE if isinstance(want, NoRoute) else pytest.approx(want.length))
+    for key, (cand, dist, seen) in single._cache.items():
+        mine = batch._cache.get(key)
+        if mine is None:
+            continue
+        np.testing.assert_array_equal(mine[0], cand)
+        np.testing.assert_array_equal(mine[1], dist)
+        known = (seen >= 0) & (mine[2] >= 0)
+        np.testing.assert_array_equal(mine[2][known], seen[known])
