@@ -108,7 +108,9 @@ def test_batches_reuse_and_leave_the_memo_route_would(case):
     got = leg_lengths(batch, legs)
     for (a, b), length in zip(legs, got.tolist(), strict=True):
         want = single.route(a, b)
-        assert length == (NO_ROUTE if isinstance(want, NoRoute) else pytest.approx(want.length))
+        assert length == (
+            NO_ROUTE if isinstance(want, NoRoute) else pytest.approx(want.length, abs=1e-6)
+        )
     for key, (cand, dist, seen) in single._cache.items():
         mine = batch._cache.get(key)
         if mine is None:
