@@ -32,6 +32,7 @@ from services.routing.cost_matrix import (
     pure_alternatives,
 )
 from services.routing.dominance import dominance_requests, drop_dominated
+from services.routing.leg_columns import CostOnlyPlans
 from services.service import Service, register
 
 AIRCRAFT_GROUP = "AircraftPathPlanner"
@@ -152,8 +153,12 @@ class RouteAggregatorService(Service):
         else:
             mjob = self.matrix_jobs[job_id]
             mjob.plan_ids.discard(resp.ResponseID)
-            for plan in resp.RouteResponses:
-                mjob.costs[plan.RouteID] = plan.RouteCost
+            plans = resp.RouteResponses
+            if isinstance(plans, CostOnlyPlans):
+                mjob.costs.update(zip(plans.ids.tolist(), plans.costs.tolist(), strict=True))
+            else:
+                for plan in plans:
+                    mjob.costs[plan.RouteID] = plan.RouteCost
             if not mjob.plan_ids:
                 self._round_done(mjob)
 

@@ -33,6 +33,7 @@ import numpy as np
 from services.gc_pause import gc_paused
 from services.messages import cmasi, route, uxtask
 from services.messages.columns import StructColumns
+from services.routing.leg_columns import RouteLegs
 
 OptionKey = tuple[int, int]  # (TaskID, OptionID)
 
@@ -155,30 +156,30 @@ def plan_requests(
 
 
 def matrix_requests(job: MatrixJob, next_id: Callable[[], int]) -> list[route.RoutePlanRequest]:
-    """The cost-only RoutePlanRequests (unclaimed) of the matrix legs of the vehicles' options."""
+    """The cost-only RoutePlanRequests (unclaimed) of the matrix legs of the vehicles' options,
+    their RouteRequests as :class:`RouteLegs` over the job's places (plus, for each vehicle,
+    its own start and its options' own starts, which its start legs end at)."""
     ar = job.request.OriginalRequest
-    start_legs = []
     for v in job.vehicles:
         v.starts = [next_id() for _ in v.options]
-        pairs = zip(v.starts, v.options, strict=True)
-        start_legs.append(
-            [
-                route.RouteConstraints(
-                    RouteID=r,
-                    StartLocation=v.start,
-                    StartHeading=v.heading,
-                    EndLocation=o.StartLocation,
-                    EndHeading=o.StartHeading,
-                )
-                for r, o in pairs
-            ]
-        )
     with gc_paused():
         pair_legs = [_group_pairs(job, group, next_id) for group in job.members]
     requests = []
-    for v, own in zip(job.vehicles, start_legs, strict=True):
-        legs = own + (pair_legs[v.group] if job.members[v.group][0] is v else [])
-        if legs:
+    n_places = len(job.places)
+    for v in job.vehicles:
+        own = len(v.options)
+        places = [*job.places, (v.start, v.heading)]
+        places += [(o.StartLocation, o.StartHeading) for o in v.options]
+        ids, start, end = [v.starts], [np.full(own, n_places)], [n_places + 1 + np.arange(own)]
+        if job.members[v.group][0] is v:
+            pair_ids, p, q = pair_legs[v.group]
+            ids.append(pair_ids)
+            start.append(p)
+            end.append(q)
+        if own or len(ids) > 1:
+            legs = RouteLegs(
+                places, *(np.concatenate(c).astype(np.int64) for c in (ids, start, end))
+            )
             requests.append(
                 route.RoutePlanRequest(
                     VehicleID=v.vehicle,
@@ -243,11 +244,12 @@ def _follow_pairs(job: MatrixJob, cols: _Columns) -> tuple[np.ndarray, np.ndarra
 
 def _group_pairs(
     job: MatrixJob, group: list[VehicleLegs], next_id: Callable[[], int]
-) -> list[route.RouteConstraints]:
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The legs between places the group's options end at and places they start at, once each
     for the group (options of many vehicles often share places: an area's sweep starts). Only
     place pairs some vehicle's own options join are asked, and their RouteIDs go to
-    ``job.pairs``; the few that join only options of one task come along unused."""
+    ``job.pairs``; the few that join only options of one task come along unused. Returns the
+    legs as (RouteIDs, end place, start place) arrays."""
     n_places = len(job.places)
     shapes: dict[tuple[bytes, bytes], np.ndarray] = {}
     for v in group:
@@ -263,18 +265,8 @@ def _group_pairs(
     keys = np.unique(np.concatenate([*shapes.values(), np.empty(0, dtype=np.int64)]))
     ids = np.fromiter((next_id() for _ in range(len(keys))), dtype=np.int64, count=len(keys))
     job.pairs.append(GroupPairs(keys, ids))
-    places, width = job.places, max(n_places, 1)
-    ends, starts = (keys // width).tolist(), (keys % width).tolist()
-    return [
-        route.RouteConstraints(
-            RouteID=rid,
-            StartLocation=places[p][0],
-            StartHeading=places[p][1],
-            EndLocation=places[q][0],
-            EndHeading=places[q][1],
-        )
-        for rid, p, q in zip(ids.tolist(), ends, starts, strict=True)
-    ]
+    width = max(n_places, 1)
+    return ids, keys // width, keys % width
 
 
 def answers(job: MatrixJob, ids: np.ndarray) -> np.ndarray:

@@ -4,6 +4,8 @@ requester waits for an answer that will not come."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 from services.messages import cmasi, route
 from services.service import Service
 
@@ -27,7 +29,7 @@ def refuse(planner: Service, req: route.RoutePlanRequest, why: str) -> None:
     answer(planner, req, [failed(c.RouteID, why) for c in req.RouteRequests])
 
 
-def answer(planner: Service, req: route.RoutePlanRequest, plans: list[route.RoutePlan]) -> None:
+def answer(planner: Service, req: route.RoutePlanRequest, plans: Sequence[route.RoutePlan]) -> None:
     """Reply to the requester with the plans, one per RouteConstraints, in order."""
     planner.reply(
         route.RoutePlanResponse(

@@ -16,6 +16,7 @@ ServiceStatus error and a response whose legs all carry that error, so no reques
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,6 +27,7 @@ from services.geometry.visibility import NoRoute, Route, VisibilityMap
 from services.geometry.visibility_batch import distinct_points, leg_lengths
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, vehicles
+from services.routing.leg_columns import CostOnlyPlans, RouteLegs
 from services.routing.plan_answers import answer, failed, refuse
 from services.routing.regions import RegionBook
 from services.service import Service, register
@@ -57,8 +59,10 @@ def vehicle_params(cfg: cmasi.EntityConfiguration, offset: float = 0.0) -> Vehic
     return VehicleParams(v, max(0.0, radius + offset))
 
 
-def _lat_lon(legs: list[route.RouteConstraints]) -> np.ndarray:
+def _lat_lon(legs: Sequence[route.RouteConstraints]) -> np.ndarray:
     """(start lat, start lon, end lat, end lon) of every leg, one row each."""
+    if isinstance(legs, RouteLegs):
+        return legs.lat_lon()
     return np.array(
         [
             (c.StartLocation.Latitude, c.StartLocation.Longitude,
@@ -182,22 +186,23 @@ class RoutePlannerVisibilityService(Service):
         params: VehicleParams,
         req: route.RoutePlanRequest,
         ll: np.ndarray,
-    ) -> list[route.RoutePlan]:
-        """Cost-only plans of a whole request; a leg with no route gets route()'s reason."""
+    ) -> CostOnlyPlans:
+        """Cost-only plans of a whole request, as columns; a leg with no route gets route()'s
+        reason."""
         legs = req.RouteRequests
+        ids = legs.ids if isinstance(legs, RouteLegs) else [c.RouteID for c in legs]
         lengths = self._lengths(vmap, req.OperatingRegion, ll)
-        costs = (lengths / params.speed * 1000).astype(np.int64).tolist()
-        plans = []
-        for k, (c, length, cost) in enumerate(zip(legs, lengths.tolist(), costs, strict=True)):
-            if length < 0:
-                a, b = self._legs_xy(ll[k : k + 1])[0].tolist()  # few legs have no route: why
-                found = vmap.route(tuple(a), tuple(b))
-                if isinstance(found, NoRoute):
-                    plans.append(failed(c.RouteID, found.reason))
-                    continue
-                cost = int(found.length / params.speed * 1000)
-            plans.append(route.RoutePlan(RouteID=c.RouteID, RouteCost=cost))
-        return plans
+        costs = (lengths / params.speed * 1000).astype(np.int64)
+        errors = {}
+        for k in np.flatnonzero(lengths < 0).tolist():  # few legs have no route: why
+            a, b = self._legs_xy(ll[k : k + 1])[0].tolist()
+            found = vmap.route(tuple(a), tuple(b))
+            if isinstance(found, NoRoute):
+                costs[k] = -1
+                errors[k] = failed(0, found.reason).RouteError
+            else:
+                costs[k] = int(found.length / params.speed * 1000)
+        return CostOnlyPlans(np.asarray(ids, dtype=np.int64), costs, errors)
 
     def _plan(
         self,
