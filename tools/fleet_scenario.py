@@ -16,7 +16,6 @@ from __future__ import annotations
 import argparse
 import math
 import random
-from dataclasses import replace
 from pathlib import Path
 
 from services.messages import LmcpObject, cmasi
@@ -32,7 +31,7 @@ HILL_HALF_M = 150.0
 
 def _aircraft(vid: int, n: float, e: float, heading: float) -> list[LmcpObject]:
     config, state = air_vehicle(vid, loc(n, e, ALTITUDE_AGL), heading, speed=SPEED, max_speed=30.0)
-    config = replace(config, NominalAltitudeType=cmasi.AltitudeType.AGL)
+    config = config.with_changes(NominalAltitudeType=cmasi.AltitudeType.AGL)
     return [config, state]
 
 

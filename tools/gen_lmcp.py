@@ -76,7 +76,8 @@ class Model:
         deps = set()
         for s in m.structs:
             refs = [s.extends] if s.extends else []
-            refs += [f.type for f in s.fields if f.type not in PRIMITIVES]
+            # inherited fields too: a struct's own __init__ makes their defaults
+            refs += [f.type for f in self.all_fields(s) if f.type not in PRIMITIVES]
             for r in refs:
                 owner = self.structs.get(r) or self.enums.get(r)
                 if owner is None:
@@ -127,7 +128,12 @@ def _primitive_default(f: MdmField) -> str:
     return repr(text)
 
 
+FACTORY = "new:"  # marks a default made afresh for each object (a list, a struct)
+
+
 def _annotation_and_default(model: Model, f: MdmField, here: str) -> tuple[str, str]:
+    """The field's annotation and its default: a constant expression, or FACTORY and the
+    expression that makes a fresh one."""
     if f.type in PRIMITIVES:
         base = PRIMITIVES[f.type]
     else:
@@ -138,12 +144,12 @@ def _annotation_and_default(model: Model, f: MdmField, here: str) -> tuple[str, 
                 item = _enum_default(model, f, here)
             else:
                 item = _primitive_default(MdmField(**{**vars(f), "default": None}))
-            return f"list[{base}]", f"field(default_factory=lambda: [{item}] * {f.length})"
-        return f"list[{base}]", "field(default_factory=list)"
+            return f"list[{base}]", f"{FACTORY}[{item}] * {f.length}"
+        return f"list[{base}]", f"{FACTORY}[]"
     if f.type in model.structs:
         if f.optional or (f.default or "").strip() == "null":
             return f"{base} | None", "None"
-        return base, f"field(default_factory={base})"
+        return base, f"{FACTORY}{base}()"
     if f.type in model.enums:
         return base, _enum_default(model, f, here)
     return base, _primitive_default(f)
@@ -186,12 +192,10 @@ def render_module(model: Model, m: Mdm) -> str:
         "",
         "from __future__ import annotations",
         "",
-        "from dataclasses import dataclass, field",
-        "",
     ]
     if deps:
         out.append(f"from services.messages import {', '.join(d.lower() for d in deps)}")
-    used = ["FieldSpec"] + (["LmcpEnum"] if m.enums else [])
+    used = ["DEFAULT", "FieldSpec"] + (["LmcpEnum"] if m.enums else [])
     if any(s.extends is None for s in m.structs):
         used.append("LmcpObject")
     out.append(f"from services.messages.model import {', '.join(used)}")
@@ -200,24 +204,25 @@ def render_module(model: Model, m: Mdm) -> str:
         out += ["", f"class {e.name}(LmcpEnum):"]
         out += [f"    {n} = {v}" for n, v in e.entries]
         out += ["", "", f'{e.name}.LMCP_FULL_NAME = "{ns}.{e.name}"', ""]
+    aliases: set[str] = set()
     for s in _struct_order(m, model):
         base = _ref(model, s.extends, m.series) if s.extends else "LmcpObject"
-        # equality and repr come from LmcpObject: generated per class they cost import time
-        dataclass = "@dataclass(eq=False, repr=False, match_args=False, kw_only=True, slots=True)"
-        out += ["", dataclass, f"class {s.name}({base}):"]
-        # a docstring of its own spares @dataclass an inspect.signature per class (import time)
+        # a plain class with its __init__ written out: @dataclass would build the same one by
+        # exec at every import (0.4 ms a class, ~70 ms for the model); equality and repr
+        # come from LmcpObject
+        out += ["", f"class {s.name}({base}):"]
         out += [
             f'    """LMCP {ns}.{s.name}, type {s.type_id}."""',
             "",
+            f"    __slots__ = ({''.join(repr(f.name) + ', ' for f in s.fields)})",
             f'    LMCP_SERIES = "{m.series}"',
             f'    LMCP_NAME = "{s.name}"',
             f'    LMCP_FULL_NAME = "{ns}.{s.name}"',
             f"    LMCP_TYPE_ID = {s.type_id}",
             f"    LMCP_VERSION = {m.version}",
         ]
-        for f in s.fields:
-            ann, default = _annotation_and_default(model, f, m.series)
-            out.append(f"    {f.name}: {ann} = {default}")
+        out += [f"    {f.name}: {_annotation_and_default(model, f, m.series)[0]}" for f in s.fields]
+        out += _render_init(model, model.all_fields(s), m.series, aliases)
         out += [""]
         own = [_field_spec(model, f) for f in s.fields]
         inherited = f"{base}.LMCP_FIELDS + " if s.extends else ""
@@ -228,11 +233,38 @@ def render_module(model: Model, m: Mdm) -> str:
         else:
             out.append(f"{s.name}.LMCP_FIELDS = {inherited}()")
         out.append("")
-    if not any("field(" in line for line in out):
-        out = [line.replace("dataclass, field", "dataclass") for line in out]
+    if aliases:
+        out += ["", "# for the __init__ of a struct with a field of the same name as a struct"]
+        out += [f"_{name} = {name}" for name in sorted(aliases)]
+    if not any(line.endswith(" = DEFAULT,") for line in out):
+        out = [line.replace("DEFAULT, ", "") for line in out]
     names = [e.name for e in m.enums] + [s.name for s in m.structs]
     out += ["", "__all__ = ["] + [f'    "{n}",' for n in names] + ["]", ""]
     return "\n".join(out)
+
+
+def _render_init(model: Model, fields: list[MdmField], here: str, aliases: set[str]) -> list[str]:
+    """The keyword-only __init__ of a struct with all its fields, inherited ones first. A
+    struct named like one of the fields is made through a module alias (added to
+    ``aliases``), as the parameter hides its name."""
+    if not fields:
+        return []
+    params, body = [], []
+    names = {f.name for f in fields}
+    for f in fields:
+        ann, default = _annotation_and_default(model, f, here)
+        if default.startswith(FACTORY):
+            params.append(f"        {f.name}: {ann} = DEFAULT,")
+            made = default[len(FACTORY) :]
+            if made.endswith("()") and made[:-2] in names:
+                aliases.add(made[:-2])
+                made = f"_{made[:-2]}()"
+            body.append(f"        self.{f.name} = {made} if {f.name} is DEFAULT else {f.name}")
+        else:
+            params.append(f"        {f.name}: {ann} = {default},")
+            body.append(f"        self.{f.name} = {f.name}")
+    head = ["", "    def __init__(", "        self,", "        *,"]
+    return [*head, *params, "    ) -> None:", *body]
 
 
 def render_series(order: list[Mdm]) -> str:

@@ -18,7 +18,6 @@ Differences from the original, on purpose (§11 quirks):
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 from services.messages import cmasi, impact
@@ -145,8 +144,7 @@ class BlockadeTaskService(TrackedTeamTask):
             TurnType=cmasi.TurnType.TurnShort,
             AssociatedTasks=[self.task_id],
         )
-        second = dataclasses.replace(
-            first,
+        second = first.with_changes(
             Number=2,
             AssociatedTasks=[self.task_id],
             VehicleActionList=[

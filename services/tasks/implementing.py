@@ -7,7 +7,6 @@ A mixin of TaskService: it uses the task's stores, routing round trip and publis
 
 from __future__ import annotations
 
-import dataclasses
 from typing import TYPE_CHECKING
 
 from services.messages import cmasi, route, uxtask
@@ -88,4 +87,4 @@ class TaskImplementing:
 
 
 def _renumbered(leg: route.RouteConstraints, route_id: int) -> route.RouteConstraints:
-    return dataclasses.replace(leg, RouteID=route_id)
+    return leg.with_changes(RouteID=route_id)

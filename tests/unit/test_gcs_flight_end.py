@@ -360,7 +360,7 @@ def test_take_off_is_added_for_a_vehicle_on_the_ground_only():
         assert links[7].flown[-1].items[0].command != mav.MAV_CMD_NAV_TAKEOFF
         air = {8: FakeLink(8)}
         end, _ = make_end("land", air, ground_ids=[])
-        await end.fly(FakeFleet(air), replace(command(), VehicleID=8), None)
+        await end.fly(FakeFleet(air), command().with_changes(VehicleID=8), None)
         assert air[8].flown[-1].items[0].command != mav.MAV_CMD_NAV_TAKEOFF
 
     asyncio.run(run())

@@ -1,7 +1,7 @@
 """The LMCP binary codec: byte-exact against the spec's vectors (reference/lmcp-network.md §1, §7),
 wire ids from the MDMs, round trips of every class, and one-line errors for every kind of bad input."""
 
-import dataclasses
+import inspect
 import struct
 import sys
 
@@ -142,9 +142,15 @@ def test_generator_reads_explicit_ids_enum_positions_and_large_arrays(tmp_path):
     assert cmasi.AltitudeType.AGL == 0 and cmasi.AltitudeType.MSL == 1
 
 
-def test_every_dataclass_field_is_in_lmcp_fields():
+def test_every_init_keyword_and_slot_is_in_lmcp_fields():
     for cls in STRUCTS.values():  # unpacking sets exactly these attributes
-        assert [f.name for f in dataclasses.fields(cls)] == [s.name for s in cls.LMCP_FIELDS]
+        names = [s.name for s in cls.LMCP_FIELDS]
+        params = inspect.signature(cls).parameters.values()
+        assert [p.name for p in params] == names
+        assert all(p.kind is inspect.Parameter.KEYWORD_ONLY for p in params)
+        slots = [n for k in reversed(cls.__mro__) for n in k.__dict__.get("__slots__", ())]
+        assert slots == names
+        assert not hasattr(cls(), "__dict__")  # a misspelt field cannot be set by accident
 
 
 @pytest.mark.parametrize("cls", [STRUCTS[n] for n in sorted(STRUCTS)], ids=lambda c: c.LMCP_NAME)
@@ -347,3 +353,20 @@ def test_corrupt_or_truncated_messages_only_raise_lmcp_binary_error(sample, flip
         assert "\n" not in str(exc)
     else:
         assert type(obj) in STRUCTS.values()
+
+
+def test_defaults_are_fresh_per_object_and_with_changes_copies():
+    a, b = cmasi.Waypoint(), cmasi.Waypoint()
+    a.AssociatedTasks.append(3)
+    assert b.AssociatedTasks == [] and a.AssociatedTasks == [3]
+    assert cmasi.MissionCommand().WaypointList is not cmasi.MissionCommand().WaypointList
+    loc = cmasi.Location3D(Latitude=1.5)
+    state = cmasi.AirVehicleState(ID=4, Location=loc)  # inherited fields are keywords too
+    assert state.Location is loc and state.Airspeed == 0.0
+    moved = state.with_changes(ID=5)
+    assert moved.ID == 5 and moved.Location is loc and state.ID == 4
+    assert moved == cmasi.AirVehicleState(ID=5, Location=cmasi.Location3D(Latitude=1.5))
+    with pytest.raises(TypeError):
+        state.with_changes(Nope=1)
+    with pytest.raises(TypeError):
+        cmasi.Location3D(1.0)  # keyword-only, as the MDM order is no API

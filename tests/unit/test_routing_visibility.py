@@ -210,7 +210,8 @@ def test_corner_distances_are_the_graphs_shortest_paths(case):
     graph = nx.Graph()
     graph.add_nodes_from(range(n))
     i, j = np.nonzero(np.triu(np.isfinite(vmap.weights), k=1))
-    graph.add_weighted_edges_from(zip(i.tolist(), j.tolist(), vmap.weights[i, j].tolist()))
+    edges = zip(i.tolist(), j.tolist(), vmap.weights[i, j].tolist(), strict=True)
+    graph.add_weighted_edges_from(edges)
     assert vmap.edge_count == graph.number_of_edges()
     for src, lengths in nx.all_pairs_dijkstra_path_length(graph):
         row = np.full(n, np.inf)
