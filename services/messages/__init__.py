@@ -7,7 +7,7 @@ from services.messages import to_binary, from_binary, LmcpBinaryError   # the LM
 from services.messages import cmasi, impact, perceive, route, uxnative, uxtask, vehicles
 from services.messages.lmcp_binary import LmcpBinaryError, from_binary, to_binary
 from services.messages.lmcp_json import from_json, to_json
-from services.messages.lmcp_xml import read_xml, write_xml
+from services.messages.lmcp_xml import read_element, read_xml, write_xml
 from services.messages.model import FieldSpec, LmcpEnum, LmcpError, LmcpObject
 from services.messages.registry import ENUMS, STRUCTS, ancestry, subtypes
 
@@ -25,6 +25,7 @@ __all__ = [
     "from_json",
     "impact",
     "perceive",
+    "read_element",
     "read_xml",
     "route",
     "subtypes",

@@ -65,6 +65,18 @@ def read_xml(
     return obj
 
 
+def read_element(
+    element: ET.Element, name: str = "<element>", warnings: list[str] | None = None
+) -> LmcpObject:
+    """:func:`read_xml` of an element already parsed (a task in a service's configuration):
+    the same object, without writing the element out and parsing it again."""
+    notes: list[str] = []
+    obj = _read_object(element, None, name, element.tag, notes)
+    if warnings is not None:
+        warnings.extend(notes)
+    return obj
+
+
 def _resolve(el: ET.Element, where: str) -> type[LmcpObject]:
     series = el.get("Series")
     if series is not None:

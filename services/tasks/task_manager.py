@@ -121,14 +121,17 @@ class TaskManagerService(Service):
 
     def xml_configuration(self, task: cmasi.Task) -> str:
         """``<Service Type="afrl.cmasi.X"><TaskRequest>…</TaskRequest><TaskOptions>…`` closed."""
-        root = ET.Element("Service", Type=task.LMCP_FULL_NAME)
-        ET.SubElement(root, "TaskRequest").append(ET.fromstring(write_xml(task)))
+        # the task's own XML goes in as written: parsing it into the tree only to write it
+        # out again cost ~0.5 ms a task
+        parts = [f'<Service Type="{task.LMCP_FULL_NAME}"><TaskRequest>', write_xml(task)]
+        parts.append("</TaskRequest>")
         options = self.options_for(task)
         if options:
-            block = ET.SubElement(root, "TaskOptions")
+            block = ET.Element("TaskOptions")
             for name, value in options:
                 ET.SubElement(block, name).text = value or None
-        return ET.tostring(root, encoding="unicode")
+            parts.append(ET.tostring(block, encoding="unicode"))
+        return "".join(parts) + "</Service>"
 
     def _on_remove(self, msg: cmasi.RemoveTasks) -> None:
         for task_id in msg.TaskList:

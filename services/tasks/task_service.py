@@ -20,7 +20,7 @@ from services.messages import (
     LmcpObject,
     cmasi,
     impact,
-    read_xml,
+    read_element,
     route,
     uxtask,
     vehicles,
@@ -98,7 +98,7 @@ class TaskService(TaskProgress, TaskImplementing, Service, abc.ABC):
             if req is None or len(req) == 0:
                 raise ConfigError(f"{self.TYPE_NAME}: no TaskRequest element")
             try:
-                task = read_xml(ET.tostring(req[0], encoding="unicode"), name="TaskRequest")
+                task = read_element(req[0], name="TaskRequest")
             except LmcpError as exc:
                 raise ConfigError(f"{self.TYPE_NAME}: {exc}") from None
             self.task = task

@@ -1,11 +1,21 @@
 """XML and JSON codecs: real files, defects real files have, malformed input, random round trips."""
 
 import json
+import xml.etree.ElementTree as ET
 
 import pytest
 from hypothesis import HealthCheck, given, settings
 
-from services.messages import STRUCTS, LmcpError, cmasi, from_json, read_xml, to_json, write_xml
+from services.messages import (
+    STRUCTS,
+    LmcpError,
+    cmasi,
+    from_json,
+    read_element,
+    read_xml,
+    to_json,
+    write_xml,
+)
 from services.scenario import _root_tag, load_scenario
 from tests.conftest import SCENARIOS
 from tests.lmcp_strategies import instances
@@ -205,6 +215,19 @@ def test_random_instances_round_trip_both_codecs(cls):
     @given(instances(cls))
     def check(obj):
         assert read_xml(write_xml(obj)) == obj
+        assert read_element(ET.fromstring(write_xml(obj))) == obj  # a parsed element reads alike
         assert from_json(json.loads(json.dumps(to_json(obj)))) == obj
 
     check()
+
+
+def test_a_parsed_element_warns_as_its_text_would():
+    text = '<Waypoint Series="CMASI"><Number>3</Number></Waypoint>'  # fields left out
+    from_text: list[str] = []
+    from_element: list[str] = []
+    assert read_xml(text, name="w", warnings=from_text) == read_element(
+        ET.fromstring(text), name="w", warnings=from_element
+    )
+    assert from_element == from_text
+    with pytest.raises(LmcpError, match="w: Nope: unknown LMCP struct 'Nope'"):
+        read_element(ET.fromstring("<Nope/>"), name="w")
