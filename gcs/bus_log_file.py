@@ -5,12 +5,9 @@ FILE.jsonl.gz` gzip, `--log FILE.jsonl.zst` Zstandard). Every line is the same J
 
 from __future__ import annotations
 
-import gzip
 import io
 from pathlib import Path
 from typing import TextIO
-
-import zstandard
 
 GZIP_MAGIC = b"\x1f\x8b"
 ZSTD_MAGIC = b"\x28\xb5\x2f\xfd"
@@ -29,9 +26,14 @@ def open_log_writer(path: str | Path) -> TextIO:
     """A text file for bus-log lines, compressed as its name asks; close() finishes the
     compressed stream. OSError as open() raises it."""
     kind = compression_of(path)
+    # the codecs are imported when asked for: a command without a log does without them
     if kind == "gz":
+        import gzip
+
         return gzip.open(path, "wt", encoding="utf-8", compresslevel=GZIP_LEVEL)
     if kind == "zst":
+        import zstandard
+
         raw = open(path, "wb")  # noqa: SIM115 - closed with the writer
         try:
             stream = zstandard.ZstdCompressor(level=ZSTD_LEVEL).stream_writer(raw, closefd=True)
@@ -53,6 +55,10 @@ def read_log_text(path: str | Path) -> str:
         data = p.read_bytes()
     except OSError as exc:
         raise LogFileError(f"{p}: cannot read: {exc.strerror or exc}") from None
+    import gzip
+
+    import zstandard
+
     try:
         if data.startswith(GZIP_MAGIC):
             data = gzip.decompress(data)

@@ -4,7 +4,6 @@ scenario values. Stdlib only, so that sim/, gcs/ and tools/ can all share it."""
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Iterable
 from dataclasses import dataclass, fields, replace
 from pathlib import Path
@@ -232,6 +231,8 @@ def _coerce(spec: VehicleSpec) -> VehicleSpec:
 
 def load(path: str | Path) -> VehicleSpec:
     """Read one vehicle definition TOML file."""
+    import tomllib  # here: every gcs command imports this module, few read a vehicle file
+
     p = Path(path)
     try:
         with p.open("rb") as fh:

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 import shapely
 
+from services.distinct import distinct
 from services.geometry.visibility import VisibilityMap, _tangent
 
 NO_ROUTE = -1.0
@@ -83,7 +84,7 @@ def _straight(vmap: VisibilityMap, proj: np.ndarray, s: np.ndarray, e: np.ndarra
 def _around(vmap: VisibilityMap, proj: np.ndarray, s: np.ndarray, e: np.ndarray) -> np.ndarray:
     """Shortest length through the graph (s → entry node … exit node → e) of each leg; inf
     where no visible node pair connects them."""
-    points = np.unique(np.concatenate([s, e]))
+    points = distinct(np.concatenate([s, e]))
     reach = _reach_rows(vmap, proj[points])
     out = np.full(len(s), np.inf)
     order = np.argsort(s, kind="stable")

@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from services.distinct import distinct
 from services.gc_pause import gc_paused
 from services.messages import cmasi, route, uxtask
 from services.messages.columns import StructColumns
@@ -258,11 +259,11 @@ def _group_pairs(
             a, b = _follow_pairs(job, cols)
             shapes[(b"", b"")] = cols.end[a] * n_places + cols.start[b]
             continue
-        ends, starts = np.unique(cols.end), np.unique(cols.start)
+        ends, starts = distinct(cols.end), distinct(cols.start)
         shape = (ends.tobytes(), starts.tobytes())
         if shape not in shapes:
             shapes[shape] = (ends[:, None] * n_places + starts[None, :]).ravel()
-    keys = np.unique(np.concatenate([*shapes.values(), np.empty(0, dtype=np.int64)]))
+    keys = distinct(np.concatenate([*shapes.values(), np.empty(0, dtype=np.int64)]))
     ids = np.fromiter((next_id() for _ in range(len(keys))), dtype=np.int64, count=len(keys))
     job.pairs.append(GroupPairs(keys, ids))
     width = max(n_places, 1)
