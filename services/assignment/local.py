@@ -24,6 +24,8 @@ from services.assignment.local_moves import (
 
 Routes = list[list[int]]
 _NEAR = 12  # neighbours per option next to which insertions are tried
+# MINMAX fleets at least this big rank plans by (longest, second longest, total): see rest()
+_SECOND_FLEET = 5
 
 
 def trace(tb: Tables, routes: Routes) -> list[tuple[int, int]] | None:
@@ -69,7 +71,8 @@ def _around(route: list[int], i: int) -> tuple[int | None, int | None]:
 
 
 class LocalSearch:
-    """First-improvement descent on the lexicographic score (objective, other function).
+    """First-improvement descent on the lexicographic score (objective, other function); on a
+    MINMAX fleet of at least ``_SECOND_FLEET`` vehicles, (longest, second longest, total).
 
     Holds what the moves of :mod:`services.assignment.local_moves` share: the alternatives of
     each option per vehicle, each option's nearest neighbours per vehicle (insertions are tried
@@ -82,6 +85,8 @@ class LocalSearch:
         self.minmax = tb.function == MINMAX
         self.blend: float | None = None  # see smooth()
         self.prune = self.minmax  # a move that lengthens a route past the longest loses
+        self.second = self.minmax and tb.V >= _SECOND_FLEET  # see rest()
+        self.ranked = self.second  # the score is (longest, second longest, total) now
         self.alts = [tb.inst.formula.alternatives(k) for k in range(tb.n)]
         self.check = not tb.inst.formula.order_free
         self.deep = True  # False: relocate and swap only (a cheaper descent)
@@ -202,14 +207,29 @@ class LocalSearch:
         return not self.check or trace(self.tb, routes) is not None
 
     # -- scoring -----------------------------------------------------------------------------
-    def rest(self, fin: list[float], a: int, b: int) -> tuple[float, float]:
-        """Longest finish and total of the routes other than ``a`` and ``b``."""
+    def rest(self, fin: list[float], a: int, b: int) -> tuple[float, ...]:
+        """Longest finish and total of the routes other than ``a`` and ``b``; when ``ranked``,
+        longest, second longest and total.
+
+        On a big MINMAX fleet the total as the only tie-break keeps the routes other than the
+        longest short, not balanced, so a move that would take an option off the longest route
+        finds no room on the others (and an idle vehicle stays idle: its first leg adds to the
+        total). Ranking ties by the second longest route first makes that room. On the 8 x 16
+        points benchmark (2 instances x 15 seed offsets) it took the runs over OR-Tools' answer
+        from 10 to none; on the 4-vehicle family it was no better on the whole (worse on 5
+        offsets, better on the other 10), so it is left to bigger fleets; with 2 vehicles it is
+        the lexicographic score itself."""
         if self._rest_of is not fin or self._rest_key != fin:
             self._rest_of, self._rest_key = fin, list(fin)
-            self._top = sorted(range(len(fin)), key=lambda vi: -fin[vi])[:3]
+            self._top = sorted(range(len(fin)), key=lambda vi: -fin[vi])[:4]
             self._sum = sum(fin)
+        total = self._sum - fin[a] - (fin[b] if b != a else 0)
+        if self.ranked:
+            top = [fin[vi] for vi in self._top if vi != a and vi != b]
+            top += [0, 0]
+            return top[0], top[1], total
         mx = next((fin[vi] for vi in self._top if vi != a and vi != b), 0)
-        return mx, self._sum - fin[a] - (fin[b] if b != a else 0)
+        return mx, total
 
     def smooth(self, weight: float | None) -> None:
         """Score MINMAX plans by ``weight`` x longest finish + total (None: lexicographic, the
@@ -219,14 +239,27 @@ class LocalSearch:
         brings the plan back to a local optimum of the real score."""
         self.blend = weight if self.minmax else None
         self.prune = self.minmax and self.blend is None
+        self.ranked = self.second and self.blend is None
 
-    def score(self, fin: list[float]) -> tuple[float, float]:
+    def score(self, fin: list[float]) -> tuple[float, ...]:
         """The score of routes finishing at ``fin``, as :meth:`key` ranks it."""
+        if self.ranked:
+            top = sorted(fin, reverse=True) + [0, 0]
+            return (top[0], top[1], sum(fin))
         return self._of(max(fin, default=0), sum(fin))
 
-    def key(self, rest: tuple[float, float], fa: float, fb: float) -> tuple[float, float]:
-        """The score with routes ``a``, ``b`` finishing at ``fa``, ``fb`` (pass fa=0 if a==b)."""
+    def key(self, rest: tuple[float, ...], fa: float, fb: float) -> tuple[float, ...]:
+        """The score with routes ``a``, ``b`` finishing at ``fa``, ``fb`` (pass fa=0 if a==b),
+        ``rest`` being :meth:`rest` of the other routes."""
         mx = rest[0]
+        if self.ranked:
+            second = rest[1]
+            for f in (fa, fb):
+                if f > mx:
+                    mx, second = f, mx
+                elif f > second:
+                    second = f
+            return (mx, second, rest[2] + fa + fb)
         if fa > mx:
             mx = fa
         if fb > mx:

@@ -26,7 +26,9 @@ _RUIN_MAX = 8  # options a cluster ruin removes at most
 _BIG_RUIN = 0.15  # of the cluster ruins: those that take a third of the plan
 _PATIENCE = 10  # rounds without a new best before the walk goes back to the best
 _GIVE_UP = 300  # rounds without a new best after which the walk ends
-_SMOOTH_SHARE = 0.5  # of the rounds, with a smoothed score: those that descend on it first
+# of the rounds, with a smoothed score: those that descend on it first (over 10 seed offsets
+# of the 2-vehicle benchmark instances, 0.3 gave a mean ratio to OR-Tools of 0.9694, 0.5 0.9709)
+_SMOOTH_SHARE = 0.3
 
 if TYPE_CHECKING:
     from services.assignment.local import LocalSearch, Routes

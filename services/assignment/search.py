@@ -151,7 +151,7 @@ class _Search:
         self.t0 = self._read()
         self.limit = self.budget
         self.local = LocalSearch(self.tb, self._out_of_time) if improve else None
-        # two vehicles: half the walks' rounds descend on a blend of longest finish and total
+        # two vehicles: a share of the walks' rounds descend on a blend of longest finish and total
         # first (LocalSearch.smooth); on the benchmark fleets of 4 and 8 it cost more than it won
         few = self.minmax and 1 < self.tb.V <= _SMOOTH_FLEET
         self.smooth = _SMOOTH_WEIGHT if few else None
