@@ -26,9 +26,11 @@ _RUIN_MAX = 8  # options a cluster ruin removes at most
 _BIG_RUIN = 0.15  # of the cluster ruins: those that take a third of the plan
 _PATIENCE = 10  # rounds without a new best before the walk goes back to the best
 _GIVE_UP = 300  # rounds without a new best after which the walk ends
-# of the rounds, with a smoothed score: those that descend on it first (over 10 seed offsets
-# of the 2-vehicle benchmark instances, 0.3 gave a mean ratio to OR-Tools of 0.9694, 0.5 0.9709)
-_SMOOTH_SHARE = 0.3
+# Of the rounds, with a smoothed score: those that descend on it first. 0.3 looked better
+# with a counting clock (mean ratio to OR-Tools 0.9694 against 0.9709 over 10 seed offsets of
+# the 2-vehicle instances), but in real time it lost 2-5 % on 2 x 72 lines and left 2 x 32
+# lines seed 1 4 % over OR-Tools in a third of the runs, where 0.5 never is.
+_SMOOTH_SHARE = 0.5
 
 if TYPE_CHECKING:
     from services.assignment.local import LocalSearch, Routes
