@@ -44,7 +44,48 @@ def column_dtypes(cls: type[LmcpObject]) -> dict[str, type]:
     return out
 
 
-class StructColumns(Sequence[T], Generic[T]):
+class RowSequence(Sequence[T], Generic[T]):
+    """A sequence of structs made on demand from columns, equal to the list they stand for:
+    subclasses say how to make row ``i`` and a slice."""
+
+    __slots__ = ()
+
+    def _row(self, i: int) -> T:
+        raise NotImplementedError
+
+    def _rows(self, index: slice) -> RowSequence[T]:
+        raise NotImplementedError
+
+    @overload
+    def __getitem__(self, index: int) -> T: ...
+    @overload
+    def __getitem__(self, index: slice) -> RowSequence[T]: ...
+    def __getitem__(self, index: int | slice) -> T | RowSequence[T]:
+        if isinstance(index, slice):
+            return self._rows(index)
+        i = int(index)
+        n = len(self)
+        if i < 0:
+            i += n
+        if not 0 <= i < n:
+            raise IndexError(f"row {index} of {n}")
+        return self._row(i)
+
+    def __iter__(self) -> Iterator[T]:
+        return (self._row(i) for i in range(len(self)))
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Sequence) or isinstance(other, str | bytes):
+            return NotImplemented
+        return len(other) == len(self) and all(a == b for a, b in zip(self, other, strict=True))
+
+    __hash__ = None  # type: ignore[assignment]  # a sequence of values, compared by content
+
+    def __repr__(self) -> str:
+        return f"{type(self).__name__}({len(self)} rows)"
+
+
+class StructColumns(RowSequence[T]):
     """``len`` structs of class ``cls``; a field not given is its default in every row."""
 
     __slots__ = ("_cls", "_columns", "_len")
@@ -91,18 +132,10 @@ class StructColumns(Sequence[T], Generic[T]):
     def __len__(self) -> int:
         return self._len
 
-    @overload
-    def __getitem__(self, index: int) -> T: ...
-    @overload
-    def __getitem__(self, index: slice) -> StructColumns[T]: ...
-    def __getitem__(self, index: int | slice) -> T | StructColumns[T]:
-        if isinstance(index, slice):
-            return StructColumns(self._cls, **{n: c[index] for n, c in self._columns.items()})
-        i = int(index)
-        if i < 0:
-            i += self._len
-        if not 0 <= i < self._len:
-            raise IndexError(f"row {index} of {self._len}")
+    def _rows(self, index: slice) -> StructColumns[T]:
+        return StructColumns(self._cls, **{n: c[index] for n, c in self._columns.items()})
+
+    def _row(self, i: int) -> T:
         return self._cls(**{n: c[i].item() for n, c in self._columns.items()})
 
     def __iter__(self) -> Iterator[T]:
@@ -118,9 +151,7 @@ class StructColumns(Sequence[T], Generic[T]):
             return other._cls is self._cls and all(
                 np.array_equal(c, other._columns[n]) for n, c in self._columns.items()
             )
-        if not isinstance(other, Sequence) or isinstance(other, str | bytes):
-            return NotImplemented
-        return len(other) == self._len and all(a == b for a, b in zip(self, other, strict=True))
+        return super().__eq__(other)
 
     __hash__ = None  # type: ignore[assignment]  # a sequence of values, compared by content
 
@@ -135,4 +166,4 @@ def _rebuild(cls: type[T], columns: dict[str, np.ndarray]) -> StructColumns[T]:
     return StructColumns(cls, **columns)
 
 
-__all__ = ["StructColumns", "column_dtypes"]
+__all__ = ["RowSequence", "StructColumns", "column_dtypes"]

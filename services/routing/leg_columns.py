@@ -10,60 +10,17 @@ visibility planner and the aggregator, which do know them, read the arrays.
 
 from __future__ import annotations
 
-from collections.abc import Iterator, Sequence
-from typing import Generic, TypeVar, overload
+from collections.abc import Sequence
 
 import numpy as np
 
 from services.messages import cmasi, route
-from services.messages.model import LmcpObject
-
-T = TypeVar("T", bound=LmcpObject)
+from services.messages.columns import RowSequence
 
 Place = tuple[cmasi.Location3D, float]  # a location and the heading there
 
 
-class _Rows(Sequence[T], Generic[T]):
-    """A sequence of structs made on demand from columns, equal to the list they stand for."""
-
-    __slots__ = ()
-
-    def _row(self, i: int) -> T:
-        raise NotImplementedError
-
-    def _rows(self, index: slice) -> _Rows[T]:
-        raise NotImplementedError
-
-    @overload
-    def __getitem__(self, index: int) -> T: ...
-    @overload
-    def __getitem__(self, index: slice) -> _Rows[T]: ...
-    def __getitem__(self, index: int | slice) -> T | _Rows[T]:
-        if isinstance(index, slice):
-            return self._rows(index)
-        i = int(index)
-        n = len(self)
-        if i < 0:
-            i += n
-        if not 0 <= i < n:
-            raise IndexError(f"row {index} of {n}")
-        return self._row(i)
-
-    def __iter__(self) -> Iterator[T]:
-        return (self._row(i) for i in range(len(self)))
-
-    def __eq__(self, other: object) -> bool:
-        if not isinstance(other, Sequence) or isinstance(other, str | bytes):
-            return NotImplemented
-        return len(other) == len(self) and all(a == b for a, b in zip(self, other, strict=True))
-
-    __hash__ = None  # type: ignore[assignment]  # a sequence of values, compared by content
-
-    def __repr__(self) -> str:
-        return f"{type(self).__name__}({len(self)} rows)"
-
-
-class RouteLegs(_Rows[route.RouteConstraints]):
+class RouteLegs(RowSequence[route.RouteConstraints]):
     """RouteConstraints from place ``start[i]`` to place ``end[i]`` of a place table."""
 
     __slots__ = ("places", "ids", "start", "end", "_lat_lon")
@@ -104,7 +61,7 @@ class RouteLegs(_Rows[route.RouteConstraints]):
         return (RouteLegs, (self.places, self.ids, self.start, self.end))
 
 
-class CostOnlyPlans(_Rows[route.RoutePlan]):
+class CostOnlyPlans(RowSequence[route.RoutePlan]):
     """Cost-only RoutePlans: RouteID and RouteCost per row; the rows in ``errors`` (legs with
     no route, cost -1) carry their RouteError."""
 
