@@ -128,12 +128,9 @@ def _primitive_default(f: MdmField) -> str:
     return repr(text)
 
 
-FACTORY = "new:"  # marks a default made afresh for each object (a list, a struct)
-
-
-def _annotation_and_default(model: Model, f: MdmField, here: str) -> tuple[str, str]:
-    """The field's annotation and its default: a constant expression, or FACTORY and the
-    expression that makes a fresh one."""
+def _annotation_and_default(model: Model, f: MdmField, here: str) -> tuple[str, str, bool]:
+    """The field's annotation, its default's expression, and whether that expression makes a
+    fresh value for each object (a list, a struct) rather than being a shared constant."""
     if f.type in PRIMITIVES:
         base = PRIMITIVES[f.type]
     else:
@@ -144,15 +141,15 @@ def _annotation_and_default(model: Model, f: MdmField, here: str) -> tuple[str, 
                 item = _enum_default(model, f, here)
             else:
                 item = _primitive_default(MdmField(**{**vars(f), "default": None}))
-            return f"list[{base}]", f"{FACTORY}[{item}] * {f.length}"
-        return f"list[{base}]", f"{FACTORY}[]"
+            return f"list[{base}]", f"[{item}] * {f.length}", True
+        return f"list[{base}]", "[]", True
     if f.type in model.structs:
         if f.optional or (f.default or "").strip() == "null":
-            return f"{base} | None", "None"
-        return base, f"{FACTORY}{base}()"
+            return f"{base} | None", "None", False
+        return base, f"{base}()", True
     if f.type in model.enums:
-        return base, _enum_default(model, f, here)
-    return base, _primitive_default(f)
+        return base, _enum_default(model, f, here), False
+    return base, _primitive_default(f), False
 
 
 def _enum_default(model: Model, f: MdmField, here: str) -> str:
@@ -252,16 +249,15 @@ def _render_init(model: Model, fields: list[MdmField], here: str, aliases: set[s
     params, body = [], []
     names = {f.name for f in fields}
     for f in fields:
-        ann, default = _annotation_and_default(model, f, here)
-        if default.startswith(FACTORY):
+        ann, made, fresh = _annotation_and_default(model, f, here)
+        if fresh:
             params.append(f"        {f.name}: {ann} = DEFAULT,")
-            made = default[len(FACTORY) :]
             if made.endswith("()") and made[:-2] in names:
                 aliases.add(made[:-2])
                 made = f"_{made[:-2]}()"
             body.append(f"        self.{f.name} = {made} if {f.name} is DEFAULT else {f.name}")
         else:
-            params.append(f"        {f.name}: {ann} = {default},")
+            params.append(f"        {f.name}: {ann} = {made},")
             body.append(f"        self.{f.name} = {f.name}")
     head = ["", "    def __init__(", "        self,", "        *,"]
     return [*head, *params, "    ) -> None:", *body]

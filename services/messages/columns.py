@@ -10,6 +10,7 @@ Only structs whose fields are all scalar primitives can be stored this way.
 
 from __future__ import annotations
 
+from abc import abstractmethod
 from collections.abc import Iterator, Sequence
 from typing import Generic, TypeVar, overload
 
@@ -50,11 +51,11 @@ class RowSequence(Sequence[T], Generic[T]):
 
     __slots__ = ()
 
-    def _row(self, i: int) -> T:
-        raise NotImplementedError
+    @abstractmethod
+    def _row(self, i: int) -> T: ...
 
-    def _rows(self, index: slice) -> RowSequence[T]:
-        raise NotImplementedError
+    @abstractmethod
+    def _rows(self, index: slice) -> RowSequence[T]: ...
 
     @overload
     def __getitem__(self, index: int) -> T: ...

@@ -177,10 +177,8 @@ def matrix_requests(job: MatrixJob, next_id: Callable[[], int]) -> list[route.Ro
             ids.append(pair_ids)
             start.append(p)
             end.append(q)
-        if own or len(ids) > 1:
-            legs = RouteLegs(
-                places, *(np.concatenate(c).astype(np.int64) for c in (ids, start, end))
-            )
+        legs = RouteLegs(places, *(np.concatenate(c) for c in (ids, start, end)))
+        if len(legs):
             requests.append(
                 route.RoutePlanRequest(
                     VehicleID=v.vehicle,

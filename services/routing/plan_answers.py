@@ -10,13 +10,14 @@ from services.messages import cmasi, route
 from services.service import Service
 
 
+def not_found(reason: str) -> list[cmasi.KeyValuePair]:
+    """The RouteError of a leg with no route."""
+    return [cmasi.KeyValuePair(Key="RouteNotFound", Value=reason)]
+
+
 def failed(route_id: int, reason: str) -> route.RoutePlan:
     """A leg with no route: cost -1 and the reason."""
-    return route.RoutePlan(
-        RouteID=route_id,
-        RouteCost=-1,
-        RouteError=[cmasi.KeyValuePair(Key="RouteNotFound", Value=reason)],
-    )
+    return route.RoutePlan(RouteID=route_id, RouteCost=-1, RouteError=not_found(reason))
 
 
 def refuse(planner: Service, req: route.RoutePlanRequest, why: str) -> None:

@@ -28,7 +28,7 @@ from services.geometry.visibility_batch import distinct_points, leg_lengths
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, vehicles
 from services.routing.leg_columns import CostOnlyPlans, RouteLegs
-from services.routing.plan_answers import answer, failed, refuse
+from services.routing.plan_answers import answer, failed, not_found, refuse
 from services.routing.regions import RegionBook
 from services.service import Service, register
 
@@ -199,7 +199,7 @@ class RoutePlannerVisibilityService(Service):
             found = vmap.route(tuple(a), tuple(b))
             if isinstance(found, NoRoute):
                 costs[k] = -1
-                errors[k] = failed(0, found.reason).RouteError
+                errors[k] = not_found(found.reason)
             else:
                 costs[k] = int(found.length / params.speed * 1000)
         return CostOnlyPlans(np.asarray(ids, dtype=np.int64), costs, errors)

@@ -357,11 +357,15 @@ def main(argv: list[str] | None = None) -> int:
             for seed in big_seeds if key == BIG else seeds:
                 cfg = write(ALL_FAMILIES[key], seed, work)
                 row = run_child(cfg, tree, args.mem_cap_gb, args.timeout, work)
-                walls = [
-                    plan_command(cfg, tree, work, args.timeout)[0]
+                runs = [
+                    plan_command(cfg, tree, work, args.timeout)
                     for _ in range(1 if key == BIG else CLI_ROUNDS)
                 ]
-                row["cli_s"] = statistics.median(walls)
+                codes = sorted({code for _, code in runs})
+                if codes == ["0"]:  # the wall of a command that failed times nothing
+                    row["cli_s"] = statistics.median(wall for wall, _ in runs)
+                else:
+                    row["note"] = f"gcs plan ended with {', '.join(codes)}"
                 if args.ortools_tree:  # a second child, run only for its matrix
                     ref = run_child(
                         cfg, args.ortools_tree.resolve(), args.mem_cap_gb, args.timeout, work
@@ -373,7 +377,8 @@ def main(argv: list[str] | None = None) -> int:
                 try:
                     row["options"], row["ortools"] = reference(row, args.ortools_s)
                 except Exception as exc:  # a reference that cannot run is shown, not fatal
-                    row["note"] = f"OR-Tools reference: {type(exc).__name__}: {exc}"[:160]
+                    why = f"OR-Tools reference: {type(exc).__name__}: {exc}"[:160]
+                    row["note"] = f"{row['note']}; {why}" if row.get("note") else why
                 rows[key, seed] = row
                 print(format_row(key, seed, row), flush=True)
         growth("Growth, 2 vehicles: wall vs tasks", GROWTH_TASKS, rows, ALL_FAMILIES)
