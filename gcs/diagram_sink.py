@@ -1,7 +1,8 @@
 """Where AutomationDiagrams go (`--diagram-dir`, the cfg's AutomationDiagramDataService).
 
 Kept apart from the drawing (gcs/diagram.py) so that a plan that draws nothing never imports
-matplotlib, which alone costs most of a second of `gcs plan`'s start.
+matplotlib, which alone costs most of a second of `gcs plan`'s start; the service's module
+(6 ms) is imported only when there is a diagram to make.
 """
 
 from __future__ import annotations
@@ -11,12 +12,12 @@ import re
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from services.automation_diagram import AutomationDiagram, AutomationDiagramDataService
-
 if TYPE_CHECKING:
+    from services.automation_diagram import AutomationDiagram
     from services.scenario import Scenario
 
 NAME = re.compile(r"^(\d{4})_")
+SERVICE_TYPE = "AutomationDiagramDataService"  # its cfg Type (a test holds it to the service's)
 DEFAULT_DIR = "AutomationDiagramDataService"  # the original's work folder name
 
 
@@ -45,8 +46,7 @@ def diagrams_for(scenario: Scenario, directory: str | None) -> list[Path] | None
     AutomationDiagramDataService and no directory is given, to ./AutomationDiagramDataService/
     as OpenUxAS writes them into its work folder; None when neither asks for diagrams. With a
     directory the run gets the service even where the scenario does not list it."""
-    name = AutomationDiagramDataService.TYPE_NAME
-    listed = any(el.get("Type") == name for el in scenario.services)
+    listed = any(el.get("Type") == SERVICE_TYPE for el in scenario.services)
     if directory is None and not listed:
         return None
     return install_diagram_sink(scenario, directory or DEFAULT_DIR)

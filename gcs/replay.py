@@ -27,7 +27,14 @@ from pathlib import Path
 
 from gcs.bus_log_file import LogFileError, read_log_text
 from gcs.plan_record import PlanRecord
-from services.assignment.service import SEARCH_CUTS, AssignmentTreeBranchBoundService, parse_cuts
+from services.assignment.search import Helper
+from services.assignment.service import (
+    SEARCH_CUTS,
+    SEARCH_HELPER,
+    AssignmentTreeBranchBoundService,
+    parse_cuts,
+    parse_helper,
+)
 from services.bus import BROADCAST, Bus
 from services.clock import Clock
 from services.context import ScenarioContext
@@ -121,9 +128,13 @@ class Replay:
         return self.responses() == logged_responses(self.lines)
 
 
-def search_cuts(lines: list[LogLine]) -> dict[int, list[tuple[int, float]]]:
-    """RequestID -> where the logged run's assignment search was cut by its time budget."""
+def search_cuts(
+    lines: list[LogLine],
+) -> tuple[dict[int, list[tuple[int, float]]], dict[int, Helper]]:
+    """RequestID -> where the logged run's assignment search was cut by its time budget, and
+    RequestID -> how its helper's chain of walks went, for the searches that had one."""
     out: dict[int, list[tuple[int, float]]] = {}
+    helpers: dict[int, Helper] = {}
     for x in lines:
         if type(x.msg) is not cmasi.ServiceStatus or is_input(x):
             continue
@@ -131,10 +142,13 @@ def search_cuts(lines: list[LogLine]) -> dict[int, list[tuple[int, float]]]:
         if SEARCH_CUTS not in info:
             continue
         try:
-            out[int(info["RequestID"])] = parse_cuts(info[SEARCH_CUTS])
+            rid = int(info["RequestID"])
+            out[rid] = parse_cuts(info[SEARCH_CUTS])
+            if SEARCH_HELPER in info:
+                helpers[rid] = parse_helper(info[SEARCH_HELPER])
         except (KeyError, ValueError):
             raise ReplayError(f"line {x.number}: malformed {SEARCH_CUTS} status") from None
-    return out
+    return out, helpers
 
 
 def _frame(inputs: list[LogLine]) -> LocalFrame:
@@ -157,10 +171,10 @@ def replay(log_path: str | Path, scenario_path: str | Path | None = None) -> Rep
     bus = Bus(Clock())
     record = PlanRecord(bus)
     run = build(scenario, bus)
-    cuts = search_cuts(lines)
+    cuts, helpers = search_cuts(lines)
     for svc in run.services:
         if isinstance(svc, AssignmentTreeBranchBoundService):
-            svc.replay_cuts = dict(cuts)
+            svc.replay_cuts, svc.replay_helpers = dict(cuts), dict(helpers)
     for x in inputs:
         if x.to == BROADCAST:
             bus.clock.call_at(x.t_ms, lambda x=x: bus.publish(x.msg, sender=x.sender))

@@ -8,7 +8,6 @@ written to the ▶ bus log as one JSON line, whether or not anyone handles it.
 from __future__ import annotations
 
 import json
-import traceback
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -187,6 +186,8 @@ class Bus:
             call()
         except Exception as exc:  # a faulty service must not take the bus down
             error = f"{type(exc).__name__}: {exc}"
+            import traceback  # only for a fault: its import (linecache, tokenize) costs 2 ms
+
             self.faults.append(ServiceFault(service.name, what, error, traceback.format_exc()))
             status = cmasi.ServiceStatus(
                 StatusType=cmasi.ServiceStatusType.Error,

@@ -21,12 +21,16 @@ greedy answer. What differs:
   until 95 %, then the tree is searched again with that incumbent (a proof needs this last
   search to finish); :func:`default_budget_s` scales the budget with the instance;
 - ``node_limit > 0`` stops as the original does (once that many nodes exist and an assignment
-  is known), 0 means no limit; ``time_budget_s`` bounds wall time via an injectable clock.
+  is known), 0 means no limit; ``time_budget_s`` bounds wall time via an injectable clock;
+- with a ``walker`` (:mod:`services.assignment.walker`) a helper walks a second chain, seeded
+  apart, from the same incumbent on another core for the same time, and the better answer wins
+  (the search's own on a tie).
 
 The search is deterministic but for where its clock says time is up. ``Result.cuts`` records
 that: for each phase the budget ended, the count of clock readings at that moment and the phase's
-limit. ``CutClock(cuts)`` replays them, so the same search stops at the same points on any
-machine at any speed (``gcs replay`` uses it).
+limit (``Result.helper.cuts`` the same for the helper's chain). ``CutClock(cuts)`` replays them,
+and ``replay_helper`` walks the helper's chain in-process after the search's own, so the same
+search stops at the same points on any machine at any speed (``gcs replay`` uses it).
 """
 
 from __future__ import annotations
@@ -39,6 +43,7 @@ from services.assignment.costs import INF, MINMAX, Tables
 from services.assignment.local import LocalSearch, trace
 from services.assignment.local_ils import ruin_recreate
 from services.assignment.problem import Instance
+from services.assignment.walker import Walker
 
 _INFO_CACHE_LIMIT = 200_000
 _DIVE_NODES = 50_000  # a first dive that finds nothing in this many nodes gives way
@@ -47,6 +52,7 @@ _BUDGET_PER_PAIR_S = 0.001  # default budget per (option, eligible vehicle) pair
 _BUDGET_MIN_S, _BUDGET_MAX_S = 0.3, 10.0
 _SMOOTH_FLEET = 2  # vehicles at most for which the walks use a smoothed score
 _SMOOTH_WEIGHT = 1.0  # its weight of the longest finish against the total
+HELPER_SEED = 1 << 20  # the helper's walks are seeded from here, the search's own from 0
 
 
 def _bits(mask: int) -> list[int]:
@@ -97,6 +103,16 @@ class Result:
     routes: dict[int, list[Assigned]] = field(default_factory=dict)
     reason: str = ""
     cuts: list[tuple[int, float]] = field(default_factory=list)  # (clock reading, limit s)
+    helper: Helper | None = None  # the second chain of walks, if one ran
+
+
+@dataclass
+class Helper:
+    """How a helper's chain of walks went: where its clock cut it, or ``lost`` if its answer
+    never came back (the search then kept its own)."""
+
+    cuts: list[tuple[int, float]] = field(default_factory=list)
+    lost: bool = False
 
 
 class CutClock:
@@ -104,9 +120,9 @@ class CutClock:
     counts) returns the limit of the last cut at or before ``n``, else 0, so each time check the
     search makes gives the answer it gave when the cuts were recorded."""
 
-    def __init__(self, cuts: list[tuple[int, float]]) -> None:
+    def __init__(self, cuts: list[tuple[int, float]], readings: int = 0) -> None:
         self.cuts = sorted(cuts)
-        self.readings = 0
+        self.readings = readings  # readings already made (a helper's chain starts mid-search)
 
     def __call__(self) -> float:
         self.readings += 1
@@ -125,9 +141,15 @@ def solve(
     time_budget_s: float | None = 1.0,
     time_source: Callable[[], float] = time.perf_counter,
     improve: bool = True,
+    walker: Walker | None = None,
+    replay_helper: Helper | None = None,
 ) -> Result:
-    """Search ``inst``; ``time_budget_s`` None or ≤ 0 means no wall-time limit."""
-    return _Search(inst, function, node_limit, time_budget_s, time_source, improve).run()
+    """Search ``inst``; ``time_budget_s`` None or ≤ 0 means no wall-time limit. ``walker`` may
+    run a second chain of walks; ``replay_helper`` (a logged ``Result.helper``) walks that chain
+    again in-process, where the logged run stopped it."""
+    search = _Search(inst, function, node_limit, time_budget_s, time_source, improve)
+    search.walker, search.replay_helper = walker, replay_helper
+    return search.run()
 
 
 class _Search:
@@ -150,6 +172,9 @@ class _Search:
         self.cuts: list[tuple[int, float]] = []
         self.t0 = self._read()
         self.limit = self.budget
+        self.walker: Walker | None = None
+        self.replay_helper: Helper | None = None
+        self.helper: Helper | None = None
         self.local = LocalSearch(self.tb, self._out_of_time) if improve else None
         # two vehicles: a share of the walks' rounds descend on a blend of longest finish and total
         # first (LocalSearch.smooth); on the benchmark fleets of 4 and 8 it cost more than it won
@@ -191,25 +216,71 @@ class _Search:
             self.limit = TREE_SHARE * self.budget
         self._dfs(0, 0, -1, 0)
         if self.stopped == "phase":
-            self.stopped, self.limit = "", ILS_SHARE * self.budget
+            self.stopped = ""
             self._iterate()
             self.stopped, self.limit = "", self.budget
             self._dfs(0, 0, -1, 0)
         return self._result()
 
     def _iterate(self) -> None:
-        """Iterated local search from the incumbent, if there is one: walks with seeds 0, 1, ...
-        until time is up, each ending when it stops finding better plans; even-numbered walks
-        start again from the tree's incumbent (another basin), odd ones from the best so far.
-        A walk that ends without a better plan hands the rest of the time to the tree."""
+        """Iterated local search from the incumbent, if there is one, with a helper's chain
+        beside the search's own when a walker can run it (or a logged one is replayed)."""
+        assert self.budget is not None
+        self.limit = ILS_SHARE * self.budget
         if self.best_routes is None:
             return
+        origin = (self.best, [list(r) for r in self.best_routes], list(self.best_trace))
+        origin_readings = self.readings
+
+        def helper_chain() -> tuple:
+            before = len(self.cuts)
+            self._walks(HELPER_SEED)
+            return self.best, self.best_routes, self.best_trace, self.cuts[before:]
+
+        got: object | None = None
+        if self.replay_helper is not None:
+            self._walks(0)
+            if not self.replay_helper.lost:
+                got = self._inline(helper_chain, origin, origin_readings, self.replay_helper)
+        else:
+            if self.walker is None or not self.walker.start(helper_chain, self.limit):
+                self._walks(0)
+                return
+            self._walks(0)
+            got = self.walker.result()
+        self.helper = Helper(lost=got is None)
+        if got is not None:
+            best, routes, walked, cuts = got
+            self.helper.cuts = list(cuts)
+            tb = self.tb
+            mine = [tb.route_time(vi, r) for vi, r in enumerate(self.best_routes)]
+            theirs = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+            if tb.score(theirs) < tb.score(mine):
+                self.best, self.best_routes, self.best_trace = best, routes, walked
+
+    def _inline(self, chain: Callable[[], tuple], origin: tuple, readings: int, logged: Helper):
+        """Walk a logged helper's chain here, from where it started, then put the search back."""
+        saved = (self.best, self.best_routes, self.best_trace, self.readings, self.clock)
+        saved_stop, saved_cuts = self.stopped, list(self.cuts)
+        self.best, self.best_routes, self.best_trace = origin
+        self.readings, self.clock, self.stopped = readings, CutClock(logged.cuts, readings), ""
+        try:
+            return chain()
+        finally:
+            self.best, self.best_routes, self.best_trace, self.readings, self.clock = saved
+            self.stopped, self.cuts = saved_stop, saved_cuts
+
+    def _walks(self, seed: int) -> None:
+        """Walks seeded ``seed``, ``seed`` + 1, ... until time is up, each ending when it stops
+        finding better plans; even-numbered walks start again from the tree's incumbent
+        (another basin), odd ones from the best so far. A walk that ends without a better plan
+        ends the chain (the tree may use the rest of the time to prove the plan optimal)."""
         tb = self.tb
         start = self.best_routes
         walk = 0
         while not self._out_of_time():
             origin = start if walk % 2 == 0 else self.best_routes
-            routes = ruin_recreate(self.local, origin, seed=walk, smooth=self.smooth)
+            routes = ruin_recreate(self.local, origin, seed=seed + walk, smooth=self.smooth)
             walk += 1
             fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
             best = [tb.route_time(vi, r) for vi, r in enumerate(self.best_routes)]
@@ -359,6 +430,7 @@ class _Search:
             complete=self.complete,
             stopped=self.stopped,
             cuts=list(self.cuts),
+            helper=self.helper,
         )
         if self.best_routes is None:
             res.reason = self._why_none()

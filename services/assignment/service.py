@@ -4,8 +4,9 @@ branch and bound of :mod:`services.assignment.search`, publishes the TaskAssignm
 Wall time is the one thing this service reads besides messages: the search's time budget,
 through ``time_source`` (tests inject their own; the node limit is the deterministic control).
 A search the budget cut is followed by a ServiceStatus "AssignmentSearchCuts" naming the request
-and where the cuts fell; ``replay_cuts`` given back (gcs replay) makes a rerun stop at the same
-points, so its plan is the same however fast the machine.
+and where the cuts fell, and "AssignmentSearchHelper" where a helper's chain of walks was cut
+(or "lost"); ``replay_cuts`` and ``replay_helpers`` given back (gcs replay) make a rerun stop at
+the same points, so its plan is the same however fast the machine and however many its CPUs.
 """
 
 from __future__ import annotations
@@ -17,13 +18,16 @@ from collections.abc import Callable
 from services.assignment.algebra import AlgebraError
 from services.assignment.costs import cost_function
 from services.assignment.problem import InputError, from_messages
-from services.assignment.search import CutClock, Result, default_budget_s, solve
+from services.assignment.search import CutClock, Helper, Result, default_budget_s, solve
+from services.assignment.walker import ForkWalker
 from services.context import ScenarioContext
 from services.messages import cmasi, uxtask
 from services.service import Service, register
 
 NO_RESPONSE = "No UniqueAutomationResponse"
 SEARCH_CUTS = "AssignmentSearchCuts"
+SEARCH_HELPER = "AssignmentSearchHelper"
+HELPER_LOST = "lost"
 
 
 def format_cuts(cuts: list[tuple[int, float]]) -> str:
@@ -40,17 +44,30 @@ def parse_cuts(text: str) -> list[tuple[int, float]]:
     return out
 
 
+def format_helper(helper: Helper) -> str:
+    """A helper's cuts as :func:`format_cuts` writes them, or "lost"."""
+    return HELPER_LOST if helper.lost else format_cuts(helper.cuts)
+
+
+def parse_helper(text: str) -> Helper:
+    """The inverse of format_helper; ValueError on anything else."""
+    return Helper(lost=True) if text.strip() == HELPER_LOST else Helper(parse_cuts(text))
+
+
 @register
 class AssignmentTreeBranchBoundService(Service):
     """Config: ``NumberNodesMaximum`` (0 = no limit; > 0 stops once that many nodes exist and an
     assignment is known), ``CostFunction`` (MINMAX | CUMULATIVE), ``TimeBudget_ms`` (wall-time
     budget of one search; 0 = none; by default it grows with the instance, 0.3 s to 10 s, see
     :func:`~services.assignment.search.default_budget_s`; small problems are proven optimal, and
-    the search stops, well inside it).
+    the search stops, well inside it), ``WalkChains`` (2, the default: a forked helper walks a
+    second chain of the local search at the same time on another CPU, where there is one and no
+    other thread runs; 1: the search walks alone).
 
     ``results`` holds one ``{"RequestID", "Cost", "Optimal", "Nodes", "Seconds"}`` per request
     handled, in order, for the plan JSON (Cost is None when no assignment was found; Seconds is
-    wall time). ``replay_cuts`` {RequestID: cuts}: searches to stop where a logged run did."""
+    wall time). ``replay_cuts`` {RequestID: cuts} and ``replay_helpers`` {RequestID: Helper}:
+    searches to stop where a logged run did."""
 
     TYPE_NAME = "AssignmentTreeBranchBoundService"
 
@@ -65,8 +82,10 @@ class AssignmentTreeBranchBoundService(Service):
         self.node_limit = 0
         self.function = cost_function("MINMAX")
         self.budget_ms: int | None = None  # None: scaled to the instance (default_budget_s)
+        self.chains = 2
         self.results: list[dict] = []
         self.replay_cuts: dict[int, list[tuple[int, float]]] = {}
+        self.replay_helpers: dict[int, Helper] = {}
         self.last_result: Result | None = None
         self._requests: dict[int, uxtask.UniqueAutomationRequest] = {}
         self._plans: dict[int, dict[int, uxtask.TaskPlanOptions]] = {}
@@ -78,6 +97,7 @@ class AssignmentTreeBranchBoundService(Service):
         self.function = cost_function(self.param("CostFunction", "MINMAX", str))
         budget = self.param("TimeBudget_ms", None, int)
         self.budget_ms = None if budget is None else max(0, budget)
+        self.chains = 2 if self.param("WalkChains", 2, int) >= 2 else 1
 
     def start(self) -> None:
         self.on(uxtask.UniqueAutomationRequest, self._on_request)
@@ -126,21 +146,22 @@ class AssignmentTreeBranchBoundService(Service):
             budget: float | None = default_budget_s(inst)
         else:
             budget = self.budget_ms / 1000.0 if self.budget_ms else None
-        clock = CutClock(self.replay_cuts[rid]) if rid in self.replay_cuts else self.time_source
+        replayed = rid in self.replay_cuts
+        clock = CutClock(self.replay_cuts[rid]) if replayed else self.time_source
+        walker = ForkWalker() if self.chains == 2 and not replayed else None
+        helper = self.replay_helpers.get(rid) if replayed else None
         t0 = time.perf_counter()
-        res = solve(inst, self.function, self.node_limit, budget, clock)
+        res = solve(inst, self.function, self.node_limit, budget, clock, True, walker, helper)
         res.seconds = time.perf_counter() - t0
         self.last_result = res
         self._record(rid, res)
         if res.cuts:
+            info = [cmasi.KeyValuePair(Key=SEARCH_CUTS, Value=format_cuts(res.cuts))]
+            if res.helper is not None:
+                info.append(cmasi.KeyValuePair(Key=SEARCH_HELPER, Value=format_helper(res.helper)))
+            info.append(cmasi.KeyValuePair(Key="RequestID", Value=str(rid)))
             self.publish(
-                cmasi.ServiceStatus(
-                    StatusType=cmasi.ServiceStatusType.Information,
-                    Info=[
-                        cmasi.KeyValuePair(Key=SEARCH_CUTS, Value=format_cuts(res.cuts)),
-                        cmasi.KeyValuePair(Key="RequestID", Value=str(rid)),
-                    ],
-                )
+                cmasi.ServiceStatus(StatusType=cmasi.ServiceStatusType.Information, Info=info)
             )
         if res.cost is None:
             self.status(

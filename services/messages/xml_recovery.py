@@ -11,9 +11,11 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 from xml.parsers import expat
 
-from lxml import etree as lxml_etree
+if TYPE_CHECKING:  # lxml is imported where a text needs recovering: most never do
+    from lxml import etree as lxml_etree
 
 from services.messages.model import LmcpError
 
@@ -186,6 +188,8 @@ def _recover(text: str) -> tuple[str, lxml_etree._Element | None]:
 
 
 def _lxml_root(text: str) -> lxml_etree._Element | None:
+    from lxml import etree as lxml_etree
+
     parser = lxml_etree.XMLParser(recover=True, no_network=True, remove_pis=True, encoding="utf-8")
     try:
         return lxml_etree.fromstring(text.encode("utf-8", errors="replace"), parser)
@@ -203,6 +207,8 @@ def _misread_comment(text: str, root: lxml_etree._Element | None) -> int | None:
         return at
     if root is None:
         return None
+    from lxml import etree as lxml_etree
+
     for node in (*root.itersiblings(preceding=True), *root.iter(lxml_etree.Comment)):
         if node.tag is not lxml_etree.Comment:
             continue

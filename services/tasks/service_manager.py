@@ -6,7 +6,6 @@ plain message transformer, as in UxAS.
 
 from __future__ import annotations
 
-import html
 import xml.etree.ElementTree as ET
 
 from services.messages import LmcpError, LmcpObject, uxnative
@@ -34,6 +33,8 @@ class ServiceManager(Service):
     def _on_create(self, msg: uxnative.CreateNewService) -> None:
         text = msg.XmlConfiguration
         if text.lstrip().startswith("&lt;"):
+            import html  # an escaped configuration is rare; html costs 3 ms to import
+
             text = html.unescape(text)
         try:
             element = ET.fromstring(text)

@@ -258,9 +258,9 @@ def test_default_budget_grows_with_the_instance_and_an_explicit_one_is_honoured(
     budgets: list[float | None] = []
     real = module.solve
 
-    def spy(inst, function, node_limit, budget, clock):
+    def spy(inst, function, node_limit, budget, clock, *more):
         budgets.append(budget)
-        return real(inst, function, node_limit, budget, clock)
+        return real(inst, function, node_limit, budget, clock, *more)
 
     monkeypatch.setattr(module, "solve", spy)
     for cfg in ({}, {"TimeBudget_ms": "40"}, {"TimeBudget_ms": "0"}):
@@ -273,3 +273,31 @@ def test_default_budget_grows_with_the_instance_and_an_explicit_one_is_honoured(
         bus.run_until_idle()
         assert svc.results and svc.results[-1]["Cost"] is not None
     assert budgets == [default_budget_s(inst), 0.04, None]
+
+
+def test_walk_chains_chooses_whether_a_helper_may_walk(monkeypatch) -> None:
+    """By default the service hands the search a forked walker (which itself declines where
+    forking is unsafe); WalkChains="1" walks alone; a replayed search never forks."""
+    import services.assignment.service as module
+    from services.assignment.walker import ForkWalker
+
+    request, plans, matrix = _messages(relationships="")
+    walkers: list[object] = []
+    real = module.solve
+
+    def spy(inst, function, node_limit, budget, clock, improve, walker, helper):
+        walkers.append(walker)
+        return real(inst, function, node_limit, budget, clock, improve, walker, helper)
+
+    monkeypatch.setattr(module, "solve", spy)
+    for cfg, replay in (({}, False), ({"WalkChains": "1"}, False), ({}, True)):
+        svc = AssignmentTreeBranchBoundService()
+        svc.configure(**cfg)
+        if replay:
+            svc.replay_cuts = {request.RequestID: []}
+        bus = Bus(Clock())
+        bus.add(svc)
+        for msg in [request, *plans, matrix]:
+            bus.publish(msg, sender="test")
+        bus.run_until_idle()
+    assert [type(w) for w in walkers] == [ForkWalker, type(None), type(None)]

@@ -261,3 +261,12 @@ def test_an_openuxas_cfg_draws_every_request_and_warns_of_nothing_missing(tmp_pa
     ]
     assert main(["plan", str(TEMPLATE)]) == 0
     assert "not implemented" not in capsys.readouterr().err
+
+
+def test_the_sink_names_the_service_by_its_type() -> None:
+    """gcs/diagram_sink.py spells the cfg Type out so that plans without diagrams never import
+    the service's module; it must stay the service's own."""
+    from gcs import diagram_sink
+    from services.automation_diagram import AutomationDiagramDataService
+
+    assert diagram_sink.SERVICE_TYPE == AutomationDiagramDataService.TYPE_NAME

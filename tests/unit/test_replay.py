@@ -12,7 +12,12 @@ import pytest
 
 from gcs.cli import main
 from gcs.replay import LogLine, is_input, read_log
-from services.assignment.service import SEARCH_CUTS, AssignmentTreeBranchBoundService
+from services.assignment.service import (
+    SEARCH_CUTS,
+    SEARCH_HELPER,
+    AssignmentTreeBranchBoundService,
+)
+from services.assignment.walker import can_fork
 from services.messages import cmasi, write_xml
 from tests.conftest import SCENARIOS
 
@@ -112,6 +117,25 @@ def test_a_search_cut_by_wall_time_replays_exactly_on_a_slower_machine(
     )
     code, out = _replay_json(capsys, str(uncut), "--scenario", str(cut_cfg))
     assert code == 1 and out["Reproduced"] is False
+
+
+@pytest.mark.skipif(not can_fork(), reason="needs fork, 2 CPUs and one thread")
+def test_a_search_with_a_helper_chain_replays_exactly(cut_cfg, tmp_path, capsys, monkeypatch):
+    """On a machine where every time check costs 1 ms, a 400 ms budget leaves the tree
+    unfinished, so a forked helper walks a second chain; its logged cuts let the replay walk
+    both chains in one process and plan the same."""
+    cfg = tmp_path / "cfg.xml"
+    cfg.write_text(cut_cfg.read_text().replace('TimeBudget_ms="5"', 'TimeBudget_ms="400"'))
+    (tmp_path / "MessagesToSend").symlink_to(MESSAGES, target_is_directory=True)
+    _slow_machine(monkeypatch)
+    log = tmp_path / "helper.jsonl"
+    responses = _plan(cfg, log)
+    logged = [json.loads(ln) for ln in log.read_text().splitlines() if SEARCH_HELPER in ln]
+    assert len(logged) == 1
+    _slow_machine(monkeypatch)
+    code, out = _replay_json(capsys, str(log), "--scenario", str(cfg))
+    assert code == 0 and out["Reproduced"] is True
+    assert out["AutomationResponses"] == responses
 
 
 def _replay_json(capsys, *argv: str) -> tuple[int, dict]:

@@ -15,7 +15,10 @@ UniqueAutomationRequest, TaskPlanOptions and AssignmentCostMatrix; the parent bu
 Instance from them with its own source tree and gives OR-Tools ``--ortools-s`` seconds on it.
 ``--ortools-tree`` gives OR-Tools another tree's matrix instead (a second child
 per row, untimed), so that a tree that prunes options is measured against the unpruned problem.
-Peak RSS is the child's own (``os.wait4``). A child that fails prints its row with the reason.
+Peak RSS is the child's own plus that of the assignment's forked helper (the second chain of
+walks; ``RUSAGE_CHILDREN`` in the child): a bound above the two processes' joint peak, as the
+peaks need not coincide and pages they share are counted twice. The address-space cap applies
+to each process. A child that fails prints its row with the reason.
 ``--log`` also times the real ``gcs plan`` on 8x16p seed 1 with ``--log`` .jsonl / .jsonl.zst.
 Figures are printed, never asserted.
 """
@@ -111,6 +114,7 @@ def child(cfg: str, out: str) -> int:
         row["unique"], row["plans"] = seen.get("unique"), seen.get("plans")
     row["routes_asked"] = seen.get("routes_asked")
     row["maxrss_kb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    row["helper_rss_kb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
     with open(out, "wb") as fh:
         pickle.dump(row, fh, protocol=pickle.HIGHEST_PROTOCOL)
     return 0
@@ -201,6 +205,8 @@ def run_child(cfg: Path, tree: Path, mem_cap_gb: float, timeout_s: float, work: 
         with open(out, "rb") as fh:
             row = pickle.load(fh)
     row["rss_mb"] = usage.ru_maxrss / 1024.0
+    if "maxrss_kb" in row:
+        row["rss_mb"] = (row["maxrss_kb"] + row.get("helper_rss_kb", 0)) / 1024.0
     row["plan_s"] = row["done_epoch"] - t0 if "done_epoch" in row else wall
     if timed_out.is_set():
         row["reason"] = f"timeout after {timeout_s:g} s"
