@@ -95,6 +95,9 @@ class LocalSearch:
         self.chains = False
         self.k_near = neighbours
         self._near: dict[tuple[int, int], frozenset[int]] = {}
+        # during improve(): option -> (vehicle, index) of the routes it descends (may be stale
+        # for options no longer placed; checked against the routes before use)
+        self.where: dict[int, tuple[int, int]] | None = None
         self._rest_of: list[float] | None = None  # rest(): the finishes its cache is for
         self._rest_key: list[float] = []
         self._top: list[int] = []
@@ -144,6 +147,14 @@ class LocalSearch:
         )
         where = {k: (vi, i) for vi, r in enumerate(routes) for i, k in enumerate(r)}
         changed = [False]  # since the last full sweep
+        self.where = where
+        try:
+            return self._descend(routes, fin, queue, queued, touched, where, changed, sweep)
+        finally:
+            self.where = None
+
+    def _descend(self, routes, fin, queue, queued, touched, where, changed, sweep) -> Routes:
+        tb = self.tb
 
         def apply(change: Change) -> bool:
             if change is None:
@@ -156,13 +167,17 @@ class LocalSearch:
             changed[0] = True
             for vi, r in change.items():
                 old = routes[vi]
-                before = {k: _around(old, i) for i, k in enumerate(old)}
+                # each option's neighbours before and after: those whose changed are queued
+                was_prev = dict(zip(old, [None, *old], strict=False))
+                was_next = dict(zip(old, [*old[1:], None], strict=False))
                 routes[vi] = r
                 fin[vi] = tb.route_time(vi, r)
                 touched.add(vi)
-                for i, k in enumerate(r):
+                for i, (k, p, q) in enumerate(zip(r, [None, *r], [*r[1:], None], strict=False)):
                     where[k] = (vi, i)
-                    if before.get(k) != _around(r, i) and k not in queued:
+                    if k in queued:
+                        continue
+                    if k not in was_prev or was_prev[k] != p or was_next[k] != q:
                         queued.add(k)
                         queue.append(k)
             return True
@@ -305,6 +320,30 @@ class LocalSearch:
         out = {0, len(route)}
         for m in self.near(vi, s).intersection(route):
             j = route.index(m)
+            out.add(j)
+            out.add(j + 1)
+        return sorted(out)
+
+    def places_without(
+        self, routes: Routes, vi: int, s: int, route: list[int], a: int, i: int
+    ) -> list[int]:
+        """:meth:`places` of ``s`` in ``route``: vehicle ``vi``'s route of ``routes``, or, if
+        ``vi == a``, that route without its option ``i``; read from :attr:`where` during a
+        descent (the neighbours' positions, not a scan of the route), the same list."""
+        where = self.where
+        if where is None or len(route) <= self.k_near:
+            return self.places(vi, s, route)
+        own = routes[vi]
+        out = {0, len(route)}
+        for m in self.near(vi, s):
+            at = where.get(m)
+            if at is None or at[0] != vi:
+                continue
+            j = at[1]
+            if j >= len(own) or own[j] != m or (vi == a and j == i):
+                continue
+            if vi == a and j > i:
+                j -= 1
             out.add(j)
             out.add(j + 1)
         return sorted(out)

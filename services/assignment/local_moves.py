@@ -99,15 +99,21 @@ def _best_insert(
     tb, cost, start = ls.tb, ls.tb.cost, ls.tb.start
     best_sc, best = ls.score(fin), None
     bound = best_sc[0]
+    # the common score, (longest, total) of a MINMAX plan, compared here without building
+    # key()'s tuples: the same order, the same float sums
+    plain = ls.minmax and ls.blend is None and not ls.ranked
+    best_mx, best_tot = best_sc[0], best_sc[-1]
     for b in range(tb.V):
         base = reduced if b == a else routes[b]
         fb = removed if b == a else fin[b]
         rest = ls.rest(fin, a, b)
         fa = 0 if b == a else removed
+        floor = rest[0] if rest[0] > fa else fa
+        tot0 = rest[-1] + fa
         rows = tb.tt[b]
         for s in ls.variants[k][b]:
             c, out_s, m = cost[s], rows[s], len(base)
-            for j in ls.places(b, s, base):
+            for j in ls.places_without(routes, b, s, base, a, i):
                 if b == a and j == i and s == k:
                     continue
                 # insertion_finish, inlined: this is the search's innermost loop
@@ -123,6 +129,14 @@ def _best_insert(
                     if out is None or old is None:
                         continue
                     nb = fb - old + into + c + out
+                if plain:
+                    if nb > best_mx:  # the longest would be at least nb
+                        continue
+                    mx = nb if nb > floor else floor
+                    total = tot0 + nb
+                    if mx < best_mx or (mx == best_mx and total < best_tot):
+                        best_mx, best_tot, best = mx, total, (b, j, s)
+                    continue
                 if ls.prune and nb > bound:
                     continue
                 sc = ls.key(rest, fa, nb)
