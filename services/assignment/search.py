@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 
 from services.assignment.costs import INF, MINMAX, Tables
 from services.assignment.local import LocalSearch, trace
-from services.assignment.local_ils import ruin_recreate
+from services.assignment.local_ils import insert_best, ruin_recreate
 from services.assignment.problem import Instance
 from services.assignment.walker import Walker
 
@@ -228,6 +228,8 @@ class _Search:
         assert self.budget is not None
         self.limit = ILS_SHARE * self.budget
         if self.best_routes is None:
+            self._construct()
+        if self.best_routes is None:
             return
         origin = (self.best, [list(r) for r in self.best_routes], list(self.best_trace))
         origin_readings = self.readings
@@ -257,6 +259,35 @@ class _Search:
             theirs = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
             if tb.score(theirs) < tb.score(mine):
                 self.best, self.best_routes, self.best_trace = best, routes, walked
+
+    def _construct(self) -> None:
+        """An incumbent for the walks where the tree found none in its share of the budget: one
+        option per group the formula still requires, each put where it scores best, then a
+        descent. On big fleets a level of the tree has tens of thousands of children (4,660
+        options x 20 vehicles), so its first dive takes seconds; without this the walks never
+        ran there. Only for formulas without sequences, whose plans any order of insertion
+        reaches."""
+        tb, ls, formula = self.tb, self.local, self.formula
+        if ls is None or not formula.order_free:
+            return
+        routes: list[list[int]] = [[] for _ in range(tb.V)]
+        fin = [0.0] * tb.V
+        placed = 0
+        for _ in range(tb.n):
+            groups = formula.required_groups(placed)
+            if not groups:
+                break
+            if self._out_of_time() or not insert_best(ls, routes, fin, _bits(groups[0])[0]):
+                return
+            placed = 0
+            for route in routes:
+                for k in route:
+                    placed |= 1 << k
+        routes = ls.improve(routes)
+        walked = trace(tb, routes)
+        if walked is not None:
+            finish = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+            self.best, self.best_routes, self.best_trace = tb.objective(finish), routes, walked
 
     def _inline(self, chain: Callable[[], tuple], origin: tuple, readings: int, logged: Helper):
         """Walk a logged helper's chain here, from where it started, then put the search back."""

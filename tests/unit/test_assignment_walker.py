@@ -147,3 +147,34 @@ def test_the_helper_walks_its_own_seeds(monkeypatch) -> None:
     )
     assert ran.helper is not None
     assert any(s < HELPER_SEED for s in seeds) and any(s >= HELPER_SEED for s in seeds)
+
+
+def test_walks_start_from_a_built_plan_when_the_tree_found_none(monkeypatch) -> None:
+    """Where the tree's share of the budget ends before its first dive does (big fleets), the
+    walks start from a plan built by best insertion, not from nothing: the search then returns
+    a plan as good as the tree's own given all the time, where before it had only what the
+    tree found in its last share."""
+    import services.assignment.search as search
+
+    monkeypatch.setattr(search, "_DIVE_NODES", 1)  # the first dive gives way at once
+    inst = euclidean(3, 30, 2, lines=True, size_m=20_000)
+    slow = _ticking(0.02)  # the tree's 5 % is 3 readings: no dive completes
+    built = solve(inst, MINMAX, time_budget_s=1.0, time_source=slow)
+    assert built.cost is not None and built.helper is None
+    assert [limit for _, limit in built.cuts] == pytest.approx([0.05, 0.95, 1.0])
+    again = solve(inst, MINMAX, time_budget_s=1.0, time_source=CutClock(built.cuts))
+    assert (again.cost, again.sequence) == (built.cost, built.sequence)
+    monkeypatch.setattr(search._Search, "_construct", lambda self: None)
+    tree_only = solve(inst, MINMAX, time_budget_s=1.0, time_source=_ticking(0.02))
+    assert tree_only.cost is None or built.cost < tree_only.cost
+
+
+def test_no_plan_is_built_for_a_formula_with_sequences(monkeypatch) -> None:
+    import services.assignment.search as search
+
+    monkeypatch.setattr(search, "_DIVE_NODES", 1)
+    inst = euclidean(2, 8, 0, relationships=".(p100 p101 p102)")
+    assert not inst.formula.order_free
+    search_ = search._Search(inst, MINMAX, 0, 1.0, _ticking(0.02), True)
+    search_._construct()
+    assert search_.best_routes is None
