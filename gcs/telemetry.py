@@ -54,7 +54,9 @@ def body_velocity(
 
 @dataclass
 class MissionProgress:
-    """Where the vehicle is in its uploaded mission, from MISSION_CURRENT / MISSION_ITEM_REACHED."""
+    """Where the vehicle is in its uploaded mission, from MISSION_CURRENT / MISSION_ITEM_REACHED
+    (a waypoint counts as reached on its MISSION_ITEM_REACHED, or when MISSION_CURRENT moves on
+    from it by one item)."""
 
     current: int = 0  # MISSION_CURRENT seq; == total once the mission is complete
     total: int = 0  # items of the mission the gcs uploaded
@@ -209,6 +211,7 @@ class TelemetryAssembler:
             # the vehicle may already count in the new list while our map is still the old
             # one: a seq read through the wrong map would take the vehicle off its task
             return
+        before = self.progress.current if self._mission_ok else None
         self._mission_seq = int(fields.get("seq", 0))
         self._mission_state = int(fields.get("mission_state", 0))
         self._mission_ok = self._mission_known(fields)
@@ -223,6 +226,11 @@ class TelemetryAssembler:
         if self._mission_seq >= total or self._mission_state == MISSION_STATE_COMPLETE:
             self.progress.current = total
             self.progress.finished = total > 0
+        if before is not None and self.progress.current == before + 1:
+            # one item on: the one left was reached. Its MISSION_ITEM_REACHED may have been lost
+            # on the link, or may still be on its way (MAVSDK hands each message kind to Python
+            # on a stream of its own, so MISSION_CURRENT can overtake it)
+            self._waypoint_reached(before)
 
     def _mission_known(self, fields: dict) -> bool:
         """Whether MISSION_CURRENT speaks of the mission we uploaded: a vehicle that reports no
@@ -237,6 +245,9 @@ class TelemetryAssembler:
 
     def _item_reached(self, seq: int) -> None:
         self.progress.reached.append(seq)
+        self._waypoint_reached(seq)
+
+    def _waypoint_reached(self, seq: int) -> None:
         if self.mission is not None and seq in self.mission.waypoint_of_seq:
             number = self.mission.waypoint_of_seq[seq]
             if number not in self.progress.waypoints_reached:

@@ -49,8 +49,9 @@ The vehicle as seen over MAVLink (sim.vehicle.SimVehicle):
       accepted; a normal disarm in flight is DENIED (accepted on the ground), a forced one
       (param2 21196) pauses the mission. Mode changes: DO_SET_MODE, SET_MODE, MISSION_START.
     * Mission protocol for MISSION, FENCE and RALLY lists (sim.mission_server): item timeout
-      250 ms (first item 1500 ms), 5 retries then MISSION_ACK OPERATION_CANCELLED; out-of-order
-      and duplicate items are re-requested; MISSION_COUNT from the same GCS restarts an upload,
+      250 ms (first item 1500 ms), 5 retries then MISSION_ACK OPERATION_CANCELLED; an item ahead
+      of the one wanted is re-requested at once, a duplicate is ignored (as PX4 and mavros do;
+      the timeout re-requests if need be); MISSION_COUNT from the same GCS restarts an upload,
       from another GCS is DENIED; error ACKs keep the old list; count 0 or MISSION_CLEAR_ALL
       clears. Seq 0 follows the dialect (ArduPilot: home).
     * Items: NAV_WAYPOINT (param2 acceptance radius, 0 = WP_RADIUS / NAV_ACC_RAD),

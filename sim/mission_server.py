@@ -140,13 +140,17 @@ class MissionServer:
                 self._ack(partner, mtype, "MAV_MISSION_ACCEPTED")  # our final ACK was lost
             return
         expected = len(up.items)
-        if msg.seq != expected:
-            if msg.seq < expected:
-                self.stats.duplicates += 1
-            else:
-                self.stats.out_of_order += 1
+        if msg.seq < expected:
+            # A duplicate (an answer to a re-request that crossed the item): ignored, as PX4
+            # and mavros do. Re-requesting here would echo: the GCS answers that request too,
+            # its duplicate draws another request, and every later item goes twice, until a
+            # GCS that counts resends (MAVSDK) gives up the upload.
+            self.stats.duplicates += 1
+            return
+        if msg.seq > expected:
+            self.stats.out_of_order += 1
             self.stats.rerequests += 1
-            self._request(up, now)  # re-request the one we need
+            self._request(up, now)  # items were lost: re-request the one we need
             return
         item = it.Item.from_msg(msg, msg.get_type() == "MISSION_ITEM_INT")
         problem = it.validate(item, mtype)

@@ -29,16 +29,17 @@ def _request(gcs, seq=None, timeout=2.0):
 
 
 @pytest.mark.timeout(60)
-def test_out_of_order_and_duplicate_items_are_re_requested(rig):
+def test_an_item_ahead_is_re_requested_and_a_duplicate_ignored(rig):
     _, gcs, v = rig
     items = _items(v, 3)
     gcs.send(gcs.mav.mission_count_encode(gcs.target, 1, 3, 0))
     _request(gcs, 0)
-    gcs.send(gcs.item(1, items[1]))  # out of order: item 0 is still wanted
-    _request(gcs, 0)
+    gcs.send(gcs.item(1, items[1]))  # out of order: item 0 is still wanted, at once
+    _request(gcs, 0, timeout=0.2)
     gcs.send(gcs.item(0, items[0]))
     _request(gcs, 1)
-    gcs.send(gcs.item(0, items[0]))  # duplicate
+    gcs.send(gcs.item(0, items[0]))  # duplicate: no answer; item 1 is asked for on the timeout
+    assert gcs.wait({"MISSION_REQUEST_INT", "MISSION_ACK"}, 0.15) is None
     _request(gcs, 1)
     gcs.send(gcs.item(1, items[1]))
     _request(gcs, 2)
@@ -47,6 +48,28 @@ def test_out_of_order_and_duplicate_items_are_re_requested(rig):
     assert ack.type == ACCEPTED
     assert [m.seq for m in gcs.download()] == [0, 1, 2]
     assert v.mission.stats.out_of_order == 1 and v.mission.stats.duplicates == 1
+
+
+@pytest.mark.timeout(60)
+def test_a_gcs_answering_every_request_twice_uploads_without_an_echo(rig):
+    """A GCS that sends each item twice (as one answers a re-request that crossed the item):
+    each item is still asked for once, so the duplicates do not multiply (they used to draw a
+    second request each, which MAVSDK counted as retries until it gave the upload up)."""
+    _, gcs, v = rig
+    items = _items(v, 6)
+    gcs.send(gcs.mav.mission_count_encode(gcs.target, 1, len(items), 0))
+    asked: list[int] = []
+    while True:
+        m = gcs.wait({"MISSION_REQUEST_INT", "MISSION_ACK"}, 2.0)
+        assert m is not None, "the vehicle stopped answering"
+        if m.get_type() == "MISSION_ACK":
+            break
+        asked.append(m.seq)
+        gcs.send(gcs.item(m.seq, items[m.seq]))
+        gcs.send(gcs.item(m.seq, items[m.seq]))
+    assert m.type == ACCEPTED
+    assert asked == list(range(len(items)))
+    assert v.mission.stats.duplicates == len(items) - 1  # the last one's arrives after the ACK
 
 
 @pytest.mark.timeout(60)

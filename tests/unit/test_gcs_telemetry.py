@@ -137,13 +137,35 @@ def test_mission_current_through_the_seq_map():
     a.feed("MISSION_CURRENT", dict(seq=5, total=5, mission_state=5))
     assert (fed(a, 4).CurrentWaypoint, fed(a, 4).AssociatedTasks) == (13, [])
     assert a.progress.finished and a.progress.current == 5
-    assert a.progress.waypoints_reached == [11]
+    # 11 by its MISSION_ITEM_REACHED; 13 as MISSION_CURRENT moved on from it by one (to the end);
+    # 12 was left by a jump of two (seq 2 -> 4, the gimbal item between), so not inferred
+    assert a.progress.waypoints_reached == [11, 13]
     # a report about some other list (item count differs) holds the last answer
     a.feed("MISSION_CURRENT", dict(seq=1, total=2, mission_state=3))
     assert fed(a, 5).CurrentWaypoint == 13
     # a vehicle that has no mission (e.g. restarted) shows none
     a.feed("MISSION_CURRENT", dict(seq=0, total=0, mission_state=1))
     assert (fed(a, 6).CurrentWaypoint, fed(a, 6).AssociatedTasks) == (0, [])
+
+
+def test_a_lost_mission_item_reached_is_made_good_by_mission_current():
+    """On a lossy link MISSION_ITEM_REACHED may never arrive (or come after MISSION_CURRENT, on
+    another MAVSDK stream): a step of one item counts its waypoint reached, once; a jump does
+    not (a set-current, a DO_JUMP), nor the first report after an upload."""
+    m = mission_items(command())  # seq: 0 DO_CHANGE_SPEED 1 WP11 2 WP12 3 GIMBAL 4 WP13
+    a = TelemetryAssembler(2)
+    a.set_mission(m)
+    a.feed("MISSION_CURRENT", dict(seq=1, total=5, mission_state=3))
+    assert a.progress.waypoints_reached == []
+    a.feed("MISSION_CURRENT", dict(seq=2, total=5, mission_state=3))
+    a.feed("MISSION_ITEM_REACHED", dict(seq=1))  # late: counted once
+    assert a.progress.waypoints_reached == [11]
+    a.feed("MISSION_CURRENT", dict(seq=2, total=5, mission_state=3))  # repeated: no step
+    a.feed("MISSION_CURRENT", dict(seq=1, total=5, mission_state=3))  # back (a jump)
+    a.feed("MISSION_CURRENT", dict(seq=4, total=5, mission_state=3))  # jump of three
+    assert a.progress.waypoints_reached == [11]
+    a.feed("MISSION_CURRENT", dict(seq=5, total=5, mission_state=5))
+    assert a.progress.waypoints_reached == [11, 13] and a.progress.reached == [1]
 
 
 def test_mission_current_during_an_upload_is_read_through_neither_map():
