@@ -13,6 +13,7 @@ from collections import deque
 from collections.abc import Callable, Iterable
 
 from services.assignment.costs import INF, MINMAX, Tables
+from services.assignment.local_dense import two_opt_star_dense, usable
 from services.assignment.local_moves import (
     Change,
     or_opt_at,
@@ -95,6 +96,7 @@ class LocalSearch:
         self.chains = False
         self.k_near = neighbours
         self._near: dict[tuple[int, int], frozenset[int]] = {}
+        self.dense: dict[int, object] = {}  # vehicle -> its travel as a numpy table (local_dense)
         # during improve(): option -> (vehicle, index) of the routes it descends (may be stale
         # for options no longer placed; checked against the routes before use)
         self.where: dict[int, tuple[int, int]] | None = None
@@ -206,7 +208,9 @@ class LocalSearch:
                     for b in range(tb.V):
                         if b != a and (b not in pending or a < b) and not self.out_of_time():
                             lo, hi = min(a, b), max(a, b)
-                            apply(two_opt_star_at(self, routes, fin, lo, hi))
+                            dense = usable(self, len(routes[lo]), len(routes[hi]))
+                            move = two_opt_star_dense if dense else two_opt_star_at
+                            apply(move(self, routes, fin, lo, hi))
             if queue:
                 continue
             if not sweep or not changed[0]:

@@ -209,9 +209,12 @@ def _tail_times(ls: LocalSearch, vi: int, tail: list[int]) -> list[float]:
     rows, cost = ls.tb.tt[vi], ls.tb.cost
     out = [0.0] * (len(tail) + 1)
     for j in range(len(tail) - 2, -1, -1):
-        leg = rows[tail[j]][tail[j + 1]]
+        here, after = tail[j], tail[j + 1]
+        # -1: an option this vehicle may not do (no alternative of it is its own); a tail
+        # holding one cannot move here (its "legs" would read the start row and last column)
+        leg = rows[here][after] if here >= 0 and after >= 0 else None
         nxt = out[j + 1]
-        out[j] = INF if leg is None or nxt == INF else leg + cost[tail[j + 1]] + nxt
+        out[j] = INF if leg is None or nxt == INF else leg + cost[after] + nxt
     return out
 
 
