@@ -11,17 +11,14 @@ from __future__ import annotations
 import heapq
 from collections import deque
 from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING
 
 from services.assignment.costs import INF, MINMAX, Tables
-from services.assignment.local_dense import two_opt_star_dense, usable
-from services.assignment.local_moves import (
-    Change,
-    or_opt_at,
-    relocate_at,
-    swap_at,
-    two_opt_at,
-    two_opt_star_at,
-)
+from services.assignment.local_moves import Change, or_opt_at, relocate_at, swap_at, two_opt_at
+from services.assignment.local_tails import tail_exchange
+
+if TYPE_CHECKING:
+    from services.assignment.local_tails import DenseTables
 
 Routes = list[list[int]]
 _NEAR = 12  # neighbours per option next to which insertions are tried
@@ -67,10 +64,6 @@ def trace(tb: Tables, routes: Routes) -> list[tuple[int, int]] | None:
     return out if not formula.next(x) else None
 
 
-def _around(route: list[int], i: int) -> tuple[int | None, int | None]:
-    return (route[i - 1] if i else None, route[i + 1] if i + 1 < len(route) else None)
-
-
 class LocalSearch:
     """First-improvement descent on the lexicographic score (objective, other function); on a
     MINMAX fleet of at least ``_SECOND_FLEET`` vehicles, (longest, second longest, total).
@@ -96,7 +89,7 @@ class LocalSearch:
         self.chains = False
         self.k_near = neighbours
         self._near: dict[tuple[int, int], frozenset[int]] = {}
-        self.dense: dict[int, object] = {}  # vehicle -> its travel as a numpy table (local_dense)
+        self.dense: DenseTables | None = None  # built by the first dense 2-opt* (local_tails)
         # during improve(): option -> (vehicle, index) of the routes it descends (may be stale
         # for options no longer placed; checked against the routes before use)
         self.where: dict[int, tuple[int, int]] | None = None
@@ -149,14 +142,6 @@ class LocalSearch:
         )
         where = {k: (vi, i) for vi, r in enumerate(routes) for i, k in enumerate(r)}
         changed = [False]  # since the last full sweep
-        self.where = where
-        try:
-            return self._descend(routes, fin, queue, queued, touched, where, changed, sweep)
-        finally:
-            self.where = None
-
-    def _descend(self, routes, fin, queue, queued, touched, where, changed, sweep) -> Routes:
-        tb = self.tb
 
         def apply(change: Change) -> bool:
             if change is None:
@@ -184,41 +169,43 @@ class LocalSearch:
                         queue.append(k)
             return True
 
-        while not self.out_of_time():
-            while queue:
-                if self.out_of_time():
-                    return routes
-                k = queue.popleft()
-                queued.discard(k)
-                at = where.get(k)
-                if at is None or at[1] >= len(routes[at[0]]) or routes[at[0]][at[1]] != k:
+        self.where = where  # places_without reads it
+        try:
+            while not self.out_of_time():
+                while queue:
+                    if self.out_of_time():
+                        return routes
+                    k = queue.popleft()
+                    queued.discard(k)
+                    at = where.get(k)
+                    if at is None or at[1] >= len(routes[at[0]]) or routes[at[0]][at[1]] != k:
+                        continue
+                    a, i = at
+                    if apply(relocate_at(self, routes, fin, a, i)):
+                        continue
+                    if apply(swap_at(self, routes, fin, a, i)):
+                        continue
+                    if self.deep and self.chains and apply(or_opt_at(self, routes, fin, a, i)):
+                        continue
+                if self.deep:
+                    pending, touched = sorted(touched), set()
+                    for vi in pending:
+                        apply(two_opt_at(self, routes, fin, vi))
+                    for a in pending:
+                        for b in range(tb.V):
+                            if b != a and (b not in pending or a < b) and not self.out_of_time():
+                                lo, hi = min(a, b), max(a, b)
+                                apply(tail_exchange(self, routes, fin, lo, hi))
+                if queue:
                     continue
-                a, i = at
-                if apply(relocate_at(self, routes, fin, a, i)):
-                    continue
-                if apply(swap_at(self, routes, fin, a, i)):
-                    continue
-                if self.deep and self.chains and apply(or_opt_at(self, routes, fin, a, i)):
-                    continue
-            if self.deep:
-                pending, touched = sorted(touched), set()
-                for vi in pending:
-                    apply(two_opt_at(self, routes, fin, vi))
-                for a in pending:
-                    for b in range(tb.V):
-                        if b != a and (b not in pending or a < b) and not self.out_of_time():
-                            lo, hi = min(a, b), max(a, b)
-                            dense = usable(self, len(routes[lo]), len(routes[hi]))
-                            move = two_opt_star_dense if dense else two_opt_star_at
-                            apply(move(self, routes, fin, lo, hi))
-            if queue:
-                continue
-            if not sweep or not changed[0]:
-                break
-            changed[0] = False
-            queue.extend(k for r in routes for k in r)
-            queued.update(queue)
-            touched = set(range(tb.V))
+                if not sweep or not changed[0]:
+                    break
+                changed[0] = False
+                queue.extend(k for r in routes for k in r)
+                queued.update(queue)
+                touched = set(range(tb.V))
+        finally:
+            self.where = None
         return routes
 
     def valid(self, routes: Routes) -> bool:

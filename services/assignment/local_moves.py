@@ -1,7 +1,8 @@
 """The moves of :class:`~services.assignment.local.LocalSearch`.
 
 Between vehicles: relocate (one option), swap (two options), or-opt (a chain of 2-3, possibly
-reversed), 2-opt* (exchange route tails). Within one: 2-opt (reverse a stretch). Wherever an
+reversed); 2-opt* (exchange route tails) is in :mod:`services.assignment.local_tails`. Within
+one: 2-opt (reverse a stretch). Wherever an
 option changes place, vehicle or direction it takes the alternative that fits there: a line
 flown the other way, the new vehicle's own pass over an area.
 
@@ -201,92 +202,6 @@ def _best_replace(
         if best is None or t < best[0]:
             best = (t, s)
     return best
-
-
-# -- 2-opt* ----------------------------------------------------------------------------------
-def _tail_times(ls: LocalSearch, vi: int, tail: list[int]) -> list[float]:
-    """``out[j]``: time vehicle ``vi`` needs from completing ``tail[j]`` to the end of tail."""
-    rows, cost = ls.tb.tt[vi], ls.tb.cost
-    out = [0.0] * (len(tail) + 1)
-    for j in range(len(tail) - 2, -1, -1):
-        here, after = tail[j], tail[j + 1]
-        # -1: an option this vehicle may not do (no alternative of it is its own); a tail
-        # holding one cannot move here (its "legs" would read the start row and last column)
-        leg = rows[here][after] if here >= 0 and after >= 0 else None
-        nxt = out[j + 1]
-        out[j] = INF if leg is None or nxt == INF else leg + cost[after] + nxt
-    return out
-
-
-def _tail_pairs(
-    ls: LocalSearch,
-    a: int,
-    ra: list[int],
-    b_on_a: list[int],
-    b: int,
-    rb: list[int],
-    a_on_b: list[int],
-) -> list[tuple[int, int]]:
-    """Cut points (i, j) worth trying: one of the two new arcs joins neighbours, or leaves a
-    start, or a tail is empty; all of them if the routes are short."""
-    if len(ra) <= ls.k_near and len(rb) <= ls.k_near:
-        pairs = {(i, j) for i in range(len(ra) + 1) for j in range(len(rb) + 1)}
-    else:
-        at_b = {k: j for j, k in enumerate(b_on_a)}
-        at_a = {k: i for i, k in enumerate(a_on_b)}
-        pairs = {(len(ra), j) for j in range(len(rb))} | {(i, len(rb)) for i in range(len(ra))}
-        pairs |= {(0, j) for j in range(len(rb) + 1)} | {(i, 0) for i in range(len(ra) + 1)}
-        for i in range(1, len(ra) + 1):
-            pairs.update((i, at_b[m]) for m in ls.near(a, ra[i - 1]) if m in at_b)
-        for j in range(1, len(rb) + 1):
-            pairs.update((at_a[m], j) for m in ls.near(b, rb[j - 1]) if m in at_a)
-    pairs.discard((len(ra), len(rb)))
-    pairs.discard((0, 0))
-    return sorted(pairs)
-
-
-def two_opt_star_at(ls: LocalSearch, routes: Routes, fin: list[float], a: int, b: int) -> Change:
-    """Exchange the tails of routes a and b: a[:i] + b[j:] and b[:j] + a[i:], each tail's
-    options switched to the alternative its new vehicle may do."""
-    tb, cost, start = ls.tb, ls.tb.cost, ls.tb.start
-    ra, rb = routes[a], routes[b]
-    if not ra and not rb:
-        return None
-    pa, pb = prefix(ls, a, ra), prefix(ls, b, rb)
-    b_on_a = [ls.same[k][a] for k in rb]
-    a_on_b = [ls.same[k][b] for k in ra]
-    sa = _tail_times(ls, a, b_on_a)
-    sb = _tail_times(ls, b, a_on_b)
-    rest = ls.rest(fin, a, b)
-    best_sc, best = ls.score(fin), None
-    rows_a, rows_b = tb.tt[a], tb.tt[b]
-    for i, j in _tail_pairs(ls, a, ra, b_on_a, b, rb, a_on_b):
-        if pa[i] == INF or pb[j] == INF:
-            continue
-        if i < len(ra) and (a_on_b[i] < 0 or sb[i] == INF):
-            continue
-        if j < len(rb):
-            s = b_on_a[j]
-            leg = rows_a[ra[i - 1] if i else start][s] if s >= 0 else None
-            if leg is None or sa[j] == INF:
-                continue
-            na = pa[i] + leg + cost[s] + sa[j]
-        else:
-            na = pa[i]
-        if i < len(ra):
-            leg = rows_b[rb[j - 1] if j else start][a_on_b[i]]
-            if leg is None:
-                continue
-            nb = pb[j] + leg + cost[a_on_b[i]] + sb[i]
-        else:
-            nb = pb[j]
-        sc = ls.key(rest, na, nb)
-        if sc < best_sc:
-            best_sc, best = sc, (i, j)
-    if best is None:
-        return None
-    i, j = best
-    return {a: ra[:i] + b_on_a[j:], b: rb[:j] + a_on_b[i:]}
 
 
 # -- or-opt ----------------------------------------------------------------------------------

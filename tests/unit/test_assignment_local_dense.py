@@ -8,9 +8,9 @@ import random
 from services.assignment.costs import CUMULATIVE, INF, MINMAX, Tables
 from services.assignment.instances import euclidean
 from services.assignment.local import LocalSearch
-from services.assignment.local_dense import two_opt_star_dense, usable
 from services.assignment.local_ils import insert_best
 from services.assignment.local_moves import prefix
+from services.assignment.local_tails import two_opt_star_at, two_opt_star_dense, usable
 from tests.unit.test_assignment_local_moves import NEVER, _one_per_task, _scrambled
 
 
@@ -101,8 +101,6 @@ def test_the_dense_exchange_serves_long_routes_under_the_unranked_scores() -> No
 def test_no_tail_exchange_gives_a_vehicle_an_option_it_may_not_do() -> None:
     """A tail holding an option the other vehicle may not do cannot move there, in either
     2-opt* (its missing legs once read as the start row's and the last column's)."""
-    from services.assignment.local_moves import two_opt_star_at
-
     proposed = 0
     for seed in range(10):
         for function in (MINMAX, CUMULATIVE):

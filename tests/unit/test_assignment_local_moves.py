@@ -10,13 +10,8 @@ from services.assignment.costs import CUMULATIVE, MINMAX, Tables
 from services.assignment.instances import euclidean, mixed
 from services.assignment.local import LocalSearch, Routes, trace
 from services.assignment.local_ils import insert_best, ruin_recreate
-from services.assignment.local_moves import (
-    or_opt_at,
-    relocate_at,
-    swap_at,
-    two_opt_at,
-    two_opt_star_at,
-)
+from services.assignment.local_moves import or_opt_at, relocate_at, swap_at, two_opt_at
+from services.assignment.local_tails import two_opt_star_at
 from services.assignment.problem import Instance
 
 NEVER = lambda: False  # noqa: E731  (a clock that never runs out)
