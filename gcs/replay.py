@@ -27,7 +27,7 @@ from pathlib import Path
 
 from gcs.bus_log_file import LogFileError, read_log_text
 from gcs.plan_record import PlanRecord
-from services.assignment.search import Helper
+from services.assignment.cuts import Helper
 from services.assignment.service import (
     SEARCH_CUTS,
     SEARCH_HELPER,

@@ -40,9 +40,10 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from services.assignment.costs import INF, MINMAX, Tables
+from services.assignment.cuts import Helper
 from services.assignment.local import LocalSearch, trace
-from services.assignment.local_ils import insert_best, ruin_recreate
 from services.assignment.problem import Instance
+from services.assignment.walk_phase import WalkPhase
 from services.assignment.walker import Walker
 
 _INFO_CACHE_LIMIT = 200_000
@@ -52,7 +53,6 @@ _BUDGET_PER_PAIR_S = 0.001  # default budget per (option, eligible vehicle) pair
 _BUDGET_MIN_S, _BUDGET_MAX_S = 0.3, 10.0
 _SMOOTH_FLEET = 2  # vehicles at most for which the walks use a smoothed score
 _SMOOTH_WEIGHT = 1.0  # its weight of the longest finish against the total
-HELPER_SEED = 1 << 20  # the helper's walks are seeded from here, the search's own from 0
 
 
 def _bits(mask: int) -> list[int]:
@@ -106,34 +106,6 @@ class Result:
     helper: Helper | None = None  # the second chain of walks, if one ran
 
 
-@dataclass
-class Helper:
-    """How a helper's chain of walks went: where its clock cut it, or ``lost`` if its answer
-    never came back (the search then kept its own)."""
-
-    cuts: list[tuple[int, float]] = field(default_factory=list)
-    lost: bool = False
-
-
-class CutClock:
-    """A clock that replays recorded cuts: reading number ``n`` (counting from 1, as the search
-    counts) returns the limit of the last cut at or before ``n``, else 0, so each time check the
-    search makes gives the answer it gave when the cuts were recorded."""
-
-    def __init__(self, cuts: list[tuple[int, float]], readings: int = 0) -> None:
-        self.cuts = sorted(cuts)
-        self.readings = readings  # readings already made (a helper's chain starts mid-search)
-
-    def __call__(self) -> float:
-        self.readings += 1
-        now = 0.0
-        for reading, limit in self.cuts:
-            if reading > self.readings:
-                break
-            now = limit
-        return now
-
-
 def solve(
     inst: Instance,
     function: str = MINMAX,
@@ -152,7 +124,7 @@ def solve(
     return search.run()
 
 
-class _Search:
+class _Search(WalkPhase):
     def __init__(
         self,
         inst: Instance,
@@ -216,109 +188,11 @@ class _Search:
             self.limit = TREE_SHARE * self.budget
         self._dfs(0, 0, -1, 0)
         if self.stopped == "phase":
-            self.stopped = ""
+            self.stopped, self.limit = "", ILS_SHARE * self.budget
             self._iterate()
             self.stopped, self.limit = "", self.budget
             self._dfs(0, 0, -1, 0)
         return self._result()
-
-    def _iterate(self) -> None:
-        """Iterated local search from the incumbent, if there is one, with a helper's chain
-        beside the search's own when a walker can run it (or a logged one is replayed)."""
-        assert self.budget is not None
-        self.limit = ILS_SHARE * self.budget
-        if self.best_routes is None:
-            self._construct()
-        if self.best_routes is None:
-            return
-        origin = (self.best, [list(r) for r in self.best_routes], list(self.best_trace))
-        origin_readings = self.readings
-
-        def helper_chain() -> tuple:
-            before = len(self.cuts)
-            self._walks(HELPER_SEED)
-            return self.best, self.best_routes, self.best_trace, self.cuts[before:]
-
-        got: object | None = None
-        if self.replay_helper is not None:
-            self._walks(0)
-            if not self.replay_helper.lost:
-                got = self._inline(helper_chain, origin, origin_readings, self.replay_helper)
-        else:
-            if self.walker is None or not self.walker.start(helper_chain, self.limit):
-                self._walks(0)
-                return
-            self._walks(0)
-            got = self.walker.result()
-        self.helper = Helper(lost=got is None)
-        if got is not None:
-            best, routes, walked, cuts = got
-            self.helper.cuts = list(cuts)
-            tb = self.tb
-            mine = [tb.route_time(vi, r) for vi, r in enumerate(self.best_routes)]
-            theirs = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
-            if tb.score(theirs) < tb.score(mine):
-                self.best, self.best_routes, self.best_trace = best, routes, walked
-
-    def _construct(self) -> None:
-        """An incumbent for the walks where the tree found none in its share of the budget: one
-        option per group the formula still requires, each put where it scores best, then a
-        descent. On big fleets a level of the tree has tens of thousands of children (4,660
-        options x 20 vehicles), so its first dive takes seconds; without this the walks never
-        ran there. Only for formulas without sequences, whose plans any order of insertion
-        reaches."""
-        tb, ls, formula = self.tb, self.local, self.formula
-        if ls is None or not formula.order_free:
-            return
-        routes: list[list[int]] = [[] for _ in range(tb.V)]
-        fin = [0.0] * tb.V
-        placed = 0
-        for _ in range(tb.n):
-            groups = formula.required_groups(placed)
-            if not groups:
-                break
-            if self._out_of_time() or not insert_best(ls, routes, fin, _bits(groups[0])[0]):
-                return
-            placed = 0
-            for route in routes:
-                for k in route:
-                    placed |= 1 << k
-        routes = ls.improve(routes)
-        walked = trace(tb, routes)
-        if walked is not None:
-            finish = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
-            self.best, self.best_routes, self.best_trace = tb.objective(finish), routes, walked
-
-    def _inline(self, chain: Callable[[], tuple], origin: tuple, readings: int, logged: Helper):
-        """Walk a logged helper's chain here, from where it started, then put the search back."""
-        saved = (self.best, self.best_routes, self.best_trace, self.readings, self.clock)
-        saved_stop, saved_cuts = self.stopped, list(self.cuts)
-        self.best, self.best_routes, self.best_trace = origin
-        self.readings, self.clock, self.stopped = readings, CutClock(logged.cuts, readings), ""
-        try:
-            return chain()
-        finally:
-            self.best, self.best_routes, self.best_trace, self.readings, self.clock = saved
-            self.stopped, self.cuts = saved_stop, saved_cuts
-
-    def _walks(self, seed: int) -> None:
-        """Walks seeded ``seed``, ``seed`` + 1, ... until time is up, each ending when it stops
-        finding better plans; even-numbered walks start again from the tree's incumbent
-        (another basin), odd ones from the best so far. A walk that ends without a better plan
-        ends the chain (the tree may use the rest of the time to prove the plan optimal)."""
-        tb = self.tb
-        start = self.best_routes
-        walk = 0
-        while not self._out_of_time():
-            origin = start if walk % 2 == 0 else self.best_routes
-            routes = ruin_recreate(self.local, origin, seed=seed + walk, smooth=self.smooth)
-            walk += 1
-            fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
-            best = [tb.route_time(vi, r) for vi, r in enumerate(self.best_routes)]
-            walked = trace(tb, routes) if tb.score(fin) < tb.score(best) else None
-            if walked is None:
-                return  # a walk that found nothing better: the tree may use the time (prove)
-            self.best, self.best_routes, self.best_trace = tb.objective(fin), routes, walked
 
     # -- per-X facts ---------------------------------------------------------------------------
     def _facts(self, x: int) -> tuple[tuple[int, ...], int, int, list[list[float]]]:

@@ -17,8 +17,9 @@ from collections.abc import Callable
 
 from services.assignment.algebra import AlgebraError
 from services.assignment.costs import cost_function
+from services.assignment.cuts import CutClock, Helper
 from services.assignment.problem import InputError, from_messages
-from services.assignment.search import CutClock, Helper, Result, default_budget_s, solve
+from services.assignment.search import Result, default_budget_s, solve
 from services.assignment.walker import ForkWalker
 from services.context import ScenarioContext
 from services.messages import cmasi, uxtask

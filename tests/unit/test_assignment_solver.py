@@ -7,9 +7,10 @@ import itertools
 from services.assignment import exhaustive
 from services.assignment.algebra import TaskComposition, mission_formula
 from services.assignment.costs import CUMULATIVE, MINMAX
+from services.assignment.cuts import CutClock
 from services.assignment.instances import euclidean
 from services.assignment.problem import Instance, Option, build
-from services.assignment.search import ILS_SHARE, TREE_SHARE, CutClock, solve
+from services.assignment.search import ILS_SHARE, TREE_SHARE, solve
 
 
 def _instance(

@@ -10,8 +10,10 @@ import time
 import pytest
 
 from services.assignment.costs import MINMAX
+from services.assignment.cuts import CutClock, Helper
 from services.assignment.instances import euclidean
-from services.assignment.search import HELPER_SEED, CutClock, Helper, solve
+from services.assignment.search import solve
+from services.assignment.walk_phase import HELPER_SEED
 from services.assignment.walker import ForkWalker, can_fork
 
 needs_fork = pytest.mark.skipif(not can_fork(), reason="needs fork, 2 CPUs and one thread")
@@ -126,16 +128,16 @@ def test_a_lost_helper_leaves_the_search_its_own_plan_and_replays() -> None:
 
 
 def test_the_helper_walks_its_own_seeds(monkeypatch) -> None:
-    import services.assignment.search as search
+    import services.assignment.walk_phase as walk_phase
 
     seeds: list[int] = []
-    walk = search.ruin_recreate
+    walk = walk_phase.ruin_recreate
 
     def spy(ls, routes, seed=0, **kw):
         seeds.append(seed)
         return walk(ls, routes, seed=seed, **kw)
 
-    monkeypatch.setattr(search, "ruin_recreate", spy)
+    monkeypatch.setattr(walk_phase, "ruin_recreate", spy)
     inst = euclidean(2, 30, 0, lines=True, size_m=20_000)
     first = solve(inst, MINMAX, time_budget_s=1.0, time_source=_ticking(2e-3))
     ran = solve(
