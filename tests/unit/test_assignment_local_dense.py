@@ -32,11 +32,8 @@ def _every_pair(ls: LocalSearch, routes, fin, a: int, b: int):
                 continue
             sc = ls.key(ls.rest(fin, a, b), na, nb)
             if sc < best_sc:
-                best_sc, best = sc, (i, j)
-    if best is None:
-        return None
-    i, j = best
-    return {a: ra[:i] + b_on_a[j:], b: rb[:j] + a_on_b[i:]}
+                best_sc, best = sc, {a: new_a, b: new_b}
+    return best
 
 
 def _knock_out(tb: Tables, seed: int) -> None:

@@ -67,14 +67,8 @@ def _first_best_insertion(ls: LocalSearch, routes, fin, a: int, i: int):
                     continue
                 sc = ls.key(ls.rest(fin, a, b), fa, nb)
                 if sc < best_sc:
-                    best_sc, best = sc, (b, j, s)
-    if best is None:
-        return None
-    b, j, s = best
-    base = reduced if b == a else routes[b]
-    new = {a: reduced} if b != a else {}
-    new[b] = base[:j] + [s] + base[j:]
-    return new
+                    best_sc, best = sc, {a: reduced, b: base[:j] + [s] + base[j:]}
+    return best
 
 
 def test_relocate_proposes_the_first_insertion_key_ranks_least() -> None:
