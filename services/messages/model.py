@@ -6,6 +6,7 @@ The generated modules (one per MDM series) only declare data; every codec walks 
 
 from __future__ import annotations
 
+import copy
 import enum
 from dataclasses import dataclass
 from typing import Any, ClassVar, Self
@@ -97,6 +98,30 @@ class LmcpObject:
     def __repr__(self) -> str:
         inner = ", ".join(f"{f.name}={getattr(self, f.name)!r}" for f in self.LMCP_FIELDS)
         return f"{self.__class__.__qualname__}({inner})"
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> Self:
+        """copy.deepcopy, field by field: a message is a tree of primitives, enums, lists and
+        LMCP objects, so the generic reduce protocol (a third of building a plan's waypoints
+        on 2 x 72 lines) is not needed. A value of another kind (a list-like of legs) is
+        handed back to copy.deepcopy."""
+        done = memo.get(id(self))
+        if done is not None:
+            return done
+        new = object.__new__(self.__class__)
+        memo[id(self)] = new
+        for f in self.LMCP_FIELDS:
+            value = getattr(self, f.name)
+            if f.array:
+                if type(value) is not list:
+                    value = copy.deepcopy(value, memo)
+                elif f.kind == "struct":
+                    value = [v if v is None else v.__deepcopy__(memo) for v in value]
+                else:
+                    value = list(value)
+            elif f.kind == "struct" and value is not None:
+                value = value.__deepcopy__(memo)
+            setattr(new, f.name, value)
+        return new
 
     def with_changes(self, **changes: Any) -> Self:
         """A new object of the same class, with the same field values but ``changes`` (a
