@@ -14,7 +14,8 @@ from collections.abc import Callable, Iterable
 from typing import TYPE_CHECKING
 
 from services.assignment.costs import INF, MINMAX, Tables
-from services.assignment.local_moves import Change, or_opt_at, relocate_at, swap_at, two_opt_at
+from services.assignment.local_moves import Change, or_opt_at, relocate_at, swap_at
+from services.assignment.local_reverse import reverse_stretch
 from services.assignment.local_tails import tail_exchange
 
 if TYPE_CHECKING:
@@ -190,7 +191,7 @@ class LocalSearch:
                 if self.deep:
                     pending, touched = sorted(touched), set()
                     for vi in pending:
-                        apply(two_opt_at(self, routes, fin, vi))
+                        apply(reverse_stretch(self, routes, fin, vi))
                     for a in pending:
                         for b in range(tb.V):
                             if b != a and (b not in pending or a < b) and not self.out_of_time():
