@@ -62,29 +62,36 @@ def _flyable(ls: LocalSearch, seed: int):
     return routes
 
 
-def test_the_dense_tail_exchange_is_the_best_of_every_pair() -> None:
-    found = 0
+def searches(fleets, tasks: int):
+    """(seed, LocalSearch, flyable routes) for each seed, (vehicles, function, blend) of
+    ``fleets``, and region: the cases the dense moves are checked against their oracles in. A
+    3 m square has many equal times, so ties; holes: legs and options missing."""
     for seed in range(3):
-        for function, blend in ((MINMAX, None), (MINMAX, 1.0), (CUMULATIVE, None)):
+        for vehicles, function, blend in fleets:
             for size, holes in ((20_000.0, False), (3.0, False), (20_000.0, True)):
-                # a 3 m square: many equal times, so ties; holes: legs and options missing
-                inst = euclidean(3, 30, seed, lines=True, size_m=size, line_m=size / 10)
+                inst = euclidean(vehicles, tasks, seed, lines=True, size_m=size, line_m=size / 10)
                 tb = Tables(inst, function)
                 if holes:
                     _knock_out(tb, seed)
                 ls = LocalSearch(tb, NEVER)
                 ls.smooth(blend)
-                routes = _flyable(ls, seed)
-                rng = random.Random(seed)
-                for _ in range(4):
-                    a, b = sorted(rng.sample(range(3), 2))
-                    fin = [ls.tb.route_time(vi, r) for vi, r in enumerate(routes)]
-                    got = two_opt_star_dense(ls, routes, fin, a, b)
-                    assert got == _every_pair(ls, routes, fin, a, b)
-                    if got:
-                        found += 1
-                        for vi, r in got.items():
-                            routes[vi] = r
+                yield seed, ls, _flyable(ls, seed)
+
+
+def test_the_dense_tail_exchange_is_the_best_of_every_pair() -> None:
+    found = 0
+    fleets = [(3, MINMAX, None), (3, MINMAX, 1.0), (3, CUMULATIVE, None)]
+    for seed, ls, routes in searches(fleets, 30):
+        rng = random.Random(seed)
+        for _ in range(4):
+            a, b = sorted(rng.sample(range(3), 2))
+            fin = [ls.tb.route_time(vi, r) for vi, r in enumerate(routes)]
+            got = two_opt_star_dense(ls, routes, fin, a, b)
+            assert got == _every_pair(ls, routes, fin, a, b)
+            if got:
+                found += 1
+                for vi, r in got.items():
+                    routes[vi] = r
     assert found >= 10  # improving exchanges were there to find
 
 

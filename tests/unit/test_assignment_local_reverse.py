@@ -11,7 +11,7 @@ from services.assignment.instances import euclidean
 from services.assignment.local import LocalSearch
 from services.assignment.local_moves import prefix, two_opt_at
 from services.assignment.local_reverse import MIN_ROUTE, reverse_stretch, two_opt_dense
-from tests.unit.test_assignment_local_dense import _flyable, _knock_out
+from tests.unit.test_assignment_local_dense import _flyable, searches
 from tests.unit.test_assignment_local_moves import NEVER
 
 
@@ -33,30 +33,17 @@ def _every_stretch(ls: LocalSearch, routes, fin, vi: int):
 
 def test_the_dense_two_opt_is_the_best_of_every_stretch() -> None:
     found = missed_by_the_loop = 0
-    for seed in range(3):
-        for vehicles, function, blend in (
-            (2, MINMAX, None),
-            (2, MINMAX, 1.0),
-            (2, CUMULATIVE, None),
-            (6, MINMAX, None),  # ranked: longest, second longest, total
-        ):
-            for size, holes in ((20_000.0, False), (3.0, False), (20_000.0, True)):
-                # a 3 m square: many equal times, so ties; holes: legs and options missing
-                inst = euclidean(vehicles, 40, seed, lines=True, size_m=size, line_m=size / 10)
-                tb = Tables(inst, function)
-                if holes:
-                    _knock_out(tb, seed)
-                ls = LocalSearch(tb, NEVER)
-                ls.smooth(blend)
-                routes = _flyable(ls, seed)
-                for vi in random.Random(seed).sample(range(vehicles), 2):
-                    fin = [tb.route_time(v, r) for v, r in enumerate(routes)]
-                    got = two_opt_dense(ls, routes, fin, vi)
-                    assert got == _every_stretch(ls, routes, fin, vi)
-                    if got:
-                        found += 1
-                        missed_by_the_loop += two_opt_at(ls, routes, fin, vi) != got
-                        routes[vi] = got[vi]
+    fleets = [(2, MINMAX, None), (2, MINMAX, 1.0), (2, CUMULATIVE, None)]
+    fleets.append((6, MINMAX, None))  # ranked: longest, second longest, total
+    for seed, ls, routes in searches(fleets, 40):
+        for vi in random.Random(seed).sample(range(ls.tb.V), 2):
+            fin = [ls.tb.route_time(v, r) for v, r in enumerate(routes)]
+            got = two_opt_dense(ls, routes, fin, vi)
+            assert got == _every_stretch(ls, routes, fin, vi)
+            if got:
+                found += 1
+                missed_by_the_loop += two_opt_at(ls, routes, fin, vi) != got
+                routes[vi] = got[vi]
     assert found >= 20  # improving reversals were there to find
     assert missed_by_the_loop >= 1  # and the neighbours' stretches alone do not hold them all
 
