@@ -53,7 +53,9 @@ def spec_block_point(b, o, standoff, v):
 
 def on_a_boundary(b, o, standoff, v, tol=1e-6):
     """A vehicle exactly 10 m from point e, or exactly e from O: the two constructions round
-    differently there, and either answer is right."""
+    differently there, and either answer is right. Or one where the spec's angle β is within
+    its 1e-4 rad of −π/2: it then takes x = 0, off by up to |vy|·1e-4 (9 mm for a vehicle
+    109 m abeam), which the closed form is not."""
     size = math.hypot(b[0] - o[0], b[1] - o[1])
     if size <= standoff:
         return False
@@ -61,7 +63,12 @@ def on_a_boundary(b, o, standoff, v, tol=1e-6):
     ux, uy = (b[0] - o[0]) / size, (b[1] - o[1]) / size
     dx, dy = v[0] - o[0], v[1] - o[1]
     along, across = dx * ux + dy * uy, -dx * uy + dy * ux
-    return abs(math.hypot(e - along, across) - 10) < tol or abs(math.hypot(dx, dy) - e) < tol
+    beta = math.pi - 2 * abs(math.atan2(across, along - e))
+    return (
+        abs(math.hypot(e - along, across) - 10) < tol
+        or abs(math.hypot(dx, dy) - e) < tol
+        or abs(beta + math.pi / 2) < 2e-4
+    )
 
 
 def en(p):
@@ -274,3 +281,12 @@ def test_ground_blocker_hovers_at_its_nominal_speed():
     loiter = mission.WaypointList[1].VehicleActionList[0]
     assert (loiter.LoiterType, loiter.Radius, loiter.Airspeed) == (cmasi.LoiterType.Hover, 0.0, 8.0)
     assert mission.WaypointList[0].Speed == 8.0
+
+
+def test_a_vehicle_abeam_where_the_spec_rounds_its_angle_gets_the_exact_point():
+    """β within 1e-4 rad of −π/2 (found by the property test): the spec takes x = 0 there, the
+    closed form is exactly equidistant from the vehicle and point e."""
+    b, o, v = (-78.0, 1.0), (0.0, 78.0), (76.0, 0.0)  # (east, north)
+    assert on_a_boundary(b, o, 0.0, v)
+    p = en(block_point(en(b), en(o), 0.0, en(v)))
+    assert math.dist(p, v) == pytest.approx(math.dist(p, b), abs=1e-9)
