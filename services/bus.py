@@ -148,9 +148,13 @@ class Bus:
         if not self._queue:
             return False
         env = self._queue.popleft()
+        what = type(env.msg).__name__
         for service in self.recipients(env):
             self.delivered += 1
-            self._guard(service, type(env.msg).__name__, lambda s=service: s.receive(env))
+            try:  # _guard inlined: a plan delivers thousands of messages
+                service.receive(env)
+            except Exception as exc:  # a faulty service must not take the bus down
+                self._fault(service, what, exc)
         return True
 
     def run_until_idle(self, max_messages: int | None = None) -> int:
@@ -185,15 +189,19 @@ class Bus:
         try:
             call()
         except Exception as exc:  # a faulty service must not take the bus down
-            error = f"{type(exc).__name__}: {exc}"
-            import traceback  # only for a fault: its import (linecache, tokenize) costs 2 ms
+            self._fault(service, what, exc)
 
-            self.faults.append(ServiceFault(service.name, what, error, traceback.format_exc()))
-            status = cmasi.ServiceStatus(
-                StatusType=cmasi.ServiceStatusType.Error,
-                Info=[cmasi.KeyValuePair(Key=f"{service.name} failed on {what}", Value=error)],
-            )
-            self.publish(status, sender=service.name)
+    def _fault(self, service: Service, what: str, exc: Exception) -> None:
+        """Record a service's exception (inside its except block) and publish the error."""
+        error = f"{type(exc).__name__}: {exc}"
+        import traceback  # only for a fault: its import (linecache, tokenize) costs 2 ms
+
+        self.faults.append(ServiceFault(service.name, what, error, traceback.format_exc()))
+        status = cmasi.ServiceStatus(
+            StatusType=cmasi.ServiceStatusType.Error,
+            Info=[cmasi.KeyValuePair(Key=f"{service.name} failed on {what}", Value=error)],
+        )
+        self.publish(status, sender=service.name)
 
     def guarded(self, service: Service, what: str, call: Callable[[], object]) -> None:
         """Public form of the fault guard, for timers and other callbacks of a service."""

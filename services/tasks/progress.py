@@ -31,7 +31,8 @@ class TaskProgress:
             self._check_new_mission(mission)
 
     def _tags(self, mission: cmasi.MissionCommand) -> dict[int, bool]:
-        return {wp.Number: self.task_id in wp.AssociatedTasks for wp in mission.WaypointList}
+        tid = self.task_id  # every task reads every mission's waypoints: keep this loop lean
+        return {wp.Number: tid in wp.AssociatedTasks for wp in mission.WaypointList}
 
     def _take_plan(self, mission: cmasi.MissionCommand) -> None:
         vid = mission.VehicleID
@@ -47,7 +48,7 @@ class TaskProgress:
         segments of the same plan (WaypointPlanManager, AutomationResponse) change nothing."""
         known = self._plans.get(mission.VehicleID)
         tags = self._tags(mission)
-        if known is not None and all(known.get(n) == t for n, t in tags.items()):
+        if known is not None and tags.items() <= known.items():  # each waypoint as known
             return
         if known is None and not any(tags.values()):
             return
