@@ -117,9 +117,10 @@ class TaskService(TaskProgress, TaskImplementing, Service, abc.ABC):
 
     def seed(self, objects: list[LmcpObject]) -> None:
         """Take the objects bundled in CreateNewService as if they had arrived as messages."""
+        handlers = self._seed_handlers()
         for obj in objects:
             for cls in type(obj).__mro__:
-                handler = self._seed_handlers().get(cls)
+                handler = handlers.get(cls)
                 if handler is not None:
                     handler(obj)
                     break
