@@ -18,7 +18,7 @@ import numpy as np
 
 from services.assignment.costs import INF
 from services.assignment.local_moves import Change, prefix, two_opt_at
-from services.assignment.local_tails import MAX_CELLS, DenseTables
+from services.assignment.local_tails import DenseTables, fits
 
 if TYPE_CHECKING:
     from services.assignment.local import LocalSearch, Routes
@@ -78,6 +78,5 @@ def two_opt_dense(ls: LocalSearch, routes: Routes, fin: list[float], vi: int) ->
 def reverse_stretch(ls: LocalSearch, routes: Routes, fin: list[float], vi: int) -> Change:
     """The best 2-opt of route ``vi``: over every stretch where the loop would look at only
     some (a route longer than the neighbour lists) and the dense tables fit."""
-    tb = ls.tb
-    dense = len(routes[vi]) >= MIN_ROUTE and (tb.n + 1) * tb.n * tb.V <= MAX_CELLS
+    dense = len(routes[vi]) >= MIN_ROUTE and fits(ls.tb)
     return (two_opt_dense if dense else two_opt_at)(ls, routes, fin, vi)

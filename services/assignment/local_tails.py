@@ -130,12 +130,14 @@ class DenseTables:
         return got
 
 
+def fits(tb: Tables) -> bool:
+    """Whether every vehicle's dense travel table (:class:`DenseTables`) fits in MAX_CELLS."""
+    return (tb.n + 1) * tb.n * tb.V <= MAX_CELLS
+
+
 def usable(ls: LocalSearch, la: int, lb: int) -> bool:
     """Whether :func:`two_opt_star_dense` serves routes of these lengths under this score."""
-    tb = ls.tb
-    return (
-        not ls.ranked and (la + 1) * (lb + 1) >= MIN_PAIRS and (tb.n + 1) * tb.n * tb.V <= MAX_CELLS
-    )
+    return not ls.ranked and (la + 1) * (lb + 1) >= MIN_PAIRS and fits(ls.tb)
 
 
 def two_opt_star_dense(ls: LocalSearch, routes: Routes, fin: list[float], a: int, b: int) -> Change:
