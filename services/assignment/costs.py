@@ -81,6 +81,10 @@ class Tables:
             prev = k
         return t
 
+    def finishes(self, routes: Sequence[Sequence[int]]) -> list[float]:
+        """Finish time of each vehicle flying its route of ``routes`` (in vehicle order)."""
+        return [self.route_time(vi, r) for vi, r in enumerate(routes)]
+
     def times(self, vi: int, route: Sequence[int]) -> list[int]:
         """Completion time of each option of ``route`` (TaskAssignment.TimeTaskCompleted)."""
         rows, t, prev, out = self.tt[vi], 0, self.start, []

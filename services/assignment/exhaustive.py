@@ -47,7 +47,7 @@ def by_partitions(inst: Instance, function: str = MINMAX) -> float:
     best = INF
     for chosen in _option_sets(inst):
         for routes in _ordered_partitions(chosen, tb.V):
-            fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+            fin = tb.finishes(routes)
             cost = tb.objective(fin)
             if cost < best and _interleaves(inst, routes):
                 best = cost

@@ -132,7 +132,7 @@ class LocalSearch:
         as the time that sweep takes wins less than the rounds it costs."""
         tb = self.tb
         routes = [list(r) for r in routes]
-        fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+        fin = tb.finishes(routes)
         placed = [k for r in routes for k in r]
         queue = deque(placed if focus is None else [k for k in focus if k in set(placed)])
         queued = set(queue)

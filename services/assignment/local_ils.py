@@ -156,14 +156,14 @@ def ruin_recreate(
     tb = ls.tb
     rng = random.Random(seed)
     best = [list(r) for r in routes]
-    best_score = tb.score([tb.route_time(vi, r) for vi, r in enumerate(best)])
+    best_score = tb.score(tb.finishes(best))
     current = [list(r) for r in best]
     done = since = stale = 0
     chains, ls.chains = ls.chains, False  # or-opt costs more than it wins inside the rounds
     while not ls.out_of_time() and (rounds is None or done < rounds):
         done += 1
         trial = [list(r) for r in current]
-        fin = [tb.route_time(vi, r) for vi, r in enumerate(trial)]
+        fin = tb.finishes(trial)
         if rng.random() < scatter:
             ok = _scatter(ls, trial, fin, rng)
         else:
@@ -179,7 +179,7 @@ def ruin_recreate(
             rough = ls.improve(trial, _moved(current, trial))
             ls.smooth(None)
             trial = ls.improve(rough, _moved(trial, rough) or None)
-        score = tb.score([tb.route_time(vi, r) for vi, r in enumerate(trial)])
+        score = tb.score(tb.finishes(trial))
         if score < best_score:
             best, best_score, since, stale = [list(r) for r in trial], score, 0, 0
         else:

@@ -315,7 +315,7 @@ class _Search(WalkPhase):
         order = list(self.path)
         if self.local is not None:
             polished = self.local.improve(routes)
-            fin = [tb.route_time(vi, r) for vi, r in enumerate(polished)]
+            fin = tb.finishes(polished)
             if tb.score(fin) < tb.score(self.T):
                 walked = trace(tb, polished)
                 if walked is not None:

@@ -54,8 +54,8 @@ class WalkPhase:
             best, routes, walked, cuts = got
             self.helper.cuts = list(cuts)
             tb = self.tb
-            mine = [tb.route_time(vi, r) for vi, r in enumerate(self.best_routes)]
-            theirs = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+            mine = tb.finishes(self.best_routes)
+            theirs = tb.finishes(routes)
             if tb.score(theirs) < tb.score(mine):
                 self.best, self.best_routes, self.best_trace = best, routes, walked
 
@@ -86,7 +86,7 @@ class WalkPhase:
         routes = ls.improve(routes)
         walked = trace(tb, routes)
         if walked is not None:
-            finish = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
+            finish = tb.finishes(routes)
             self.best, self.best_routes, self.best_trace = tb.objective(finish), routes, walked
 
     def _inline(self, chain: Callable[[], tuple], origin: tuple, readings: int, logged: Helper):
@@ -113,8 +113,8 @@ class WalkPhase:
             origin = start if walk % 2 == 0 else self.best_routes
             routes = ruin_recreate(self.local, origin, seed=seed + walk, smooth=self.smooth)
             walk += 1
-            fin = [tb.route_time(vi, r) for vi, r in enumerate(routes)]
-            best = [tb.route_time(vi, r) for vi, r in enumerate(self.best_routes)]
+            fin = tb.finishes(routes)
+            best = tb.finishes(self.best_routes)
             walked = trace(tb, routes) if tb.score(fin) < tb.score(best) else None
             if walked is None:
                 return  # a walk that found nothing better: the tree may use the time (prove)

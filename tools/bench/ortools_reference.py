@@ -122,7 +122,7 @@ def ortools_cost(inst: Instance, function: str, seconds: float) -> int | None:
     if routes is None:
         return None
     tb = Tables(inst, function)
-    cost = tb.objective([tb.route_time(vi, r) for vi, r in enumerate(routes)])
+    cost = tb.objective(tb.finishes(routes))
     return None if cost == INF else int(cost)
 
 
