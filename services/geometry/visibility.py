@@ -271,10 +271,31 @@ class VisibilityMap:
             found = (why, (q.x, q.y))
         if self.bounded and self._free.is_empty:
             found = (self.forbidden(x, y) or "in a region with no free space", (x, y))
+        self._remember_point(key, found)
+        return found
+
+    def _remember_point(self, key: tuple[float, float], found: tuple) -> None:
         if len(self._points) >= self.cache_size:
             self._points.pop(next(iter(self._points)))
         self._points[key] = found
-        return found
+
+    def entries(self, points: list[tuple[float, float]]) -> list[tuple[str | None, tuple]]:
+        """:meth:`_entry` of many points: those not remembered take the free-space test in one
+        vectorised call, and only the few that fail it (in a zone's clearance band, or
+        forbidden) go through :meth:`_entry` one by one. A matrix has hundreds of points."""
+        fresh = [p for p in dict.fromkeys(points) if p not in self._points]
+        if fresh and not (self.bounded and self._free.is_empty):
+            pts = shapely.points(np.array(fresh, dtype=float))
+            if self.bounded:
+                plain = self.clear(pts)
+            elif self._plan_blocked is not None:
+                plain = ~shapely.intersects(self._test, pts)
+            else:
+                plain = np.ones(len(fresh), dtype=bool)
+            for p, ok in zip(fresh, plain.tolist(), strict=True):
+                if ok:
+                    self._remember_point(p, (None, p))
+        return [self._entry(x, y) for x, y in points]
 
     # -- legs ---------------------------------------------------------------------------------
     def route(self, start: tuple[float, float], end: tuple[float, float]) -> Route | NoRoute:
@@ -314,8 +335,9 @@ class VisibilityMap:
         self.cache_size = max(self.cache_size, 2 * len(legs))
         out: list[Route | NoRoute | None] = [None] * len(legs)
         direct_idx, lines = [], []
+        ends = self.entries([tuple(p) for leg in legs for p in leg])
         for k, (start, end) in enumerate(legs):
-            (why_s, s), (why_e, e) = self._entry(*start), self._entry(*end)
+            (why_s, s), (why_e, e) = ends[2 * k], ends[2 * k + 1]
             if why_s or why_e:
                 out[k] = self.route(start, end)
             else:

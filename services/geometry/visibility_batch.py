@@ -47,8 +47,8 @@ def leg_lengths(
     given = np.array(index, dtype=float)
     usable = np.ones(len(given), dtype=bool)
     proj = given.copy()
-    for i, (x, y) in enumerate(index):
-        why, q = vmap._entry(x, y)  # the same band projection and verdict as a single route
+    # the same band projection and verdict as a single route
+    for i, (why, q) in enumerate(vmap.entries(index)):
         usable[i] = why is None
         proj[i] = q
     # the hop from a point in the clearance band to its projection, as route() flies it

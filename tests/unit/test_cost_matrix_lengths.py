@@ -119,3 +119,37 @@ def test_batches_reuse_and_leave_the_memo_route_would(case):
         np.testing.assert_array_equal(mine[1], dist)
         known = (seen >= 0) & (mine[2] >= 0)
         np.testing.assert_array_equal(mine[2][known], seen[known])
+
+
+@settings(max_examples=60, derandomize=True, deadline=None, suppress_health_check=list(HealthCheck))
+@given(worlds(), st.booleans())
+def test_entries_of_many_points_equal_one_at_a_time(case, bounded):
+    """The batch free-space test gives every point the verdict and band projection _entry
+    gives it alone: free points, points in a clearance band, forbidden ones, repeats."""
+    keep_in, keep_outs, pts = case
+    keep_ins = [keep_in] if bounded else []
+    single = VisibilityMap(keep_ins, keep_outs, clearance=CLEARANCE)
+    batch = VisibilityMap(keep_ins, keep_outs, clearance=CLEARANCE)
+    asked = pts + pts[:2]
+    got = batch.entries(asked)
+    assert got == [single._entry(x, y) for x, y in asked]
+
+
+@pytest.mark.parametrize("bounded", [True, False])
+def test_entries_free_band_and_forbidden_points(bounded):
+    """One of each kind, as the batch must tell them apart: free, in a keep-out's clearance
+    band (flown to its projection), inside a keep-out, outside the keep-in."""
+    keep_in = box(-1000, -1000, 1000, 1000)
+    keep_out = box(-100, -100, 100, 100)
+    vmap = VisibilityMap([keep_in] if bounded else [], [keep_out], clearance=CLEARANCE)
+    free, band, inside = (500.0, 500.0), (110.0, 0.0), (0.0, 0.0)
+    asked = [free, band, inside] + ([(2000.0, 0.0)] if bounded else [])
+    got = vmap.entries(asked)
+    assert got[0] == (None, free)
+    assert got[1][0] is None and got[1][1][0] == pytest.approx(100.0 + CLEARANCE, abs=1.0)
+    assert got[2][0] == "inside a keep-out zone"
+    if bounded:
+        assert got[3][0] == "outside the keep-in zones"
+    assert got == [
+        VisibilityMap([keep_in] if bounded else [], [keep_out], CLEARANCE)._entry(*p) for p in asked
+    ]
