@@ -38,11 +38,18 @@ def leg_lengths(
     """Length in metres of every leg, given as ((x0, y0), (x1, y1)) or an (n, 2, 2) array, or
     :data:`NO_ROUTE` where ``vmap.route`` finds none (ask ``vmap.route`` for the reason: those
     legs are few)."""
-    out = np.full(len(legs), NO_ROUTE)
     if not len(legs):
-        return out
+        return np.full(0, NO_ROUTE)
     index, inverse = distinct_points(np.asarray(legs, dtype=float).reshape(-1, 2))
-    ends = inverse.reshape(-1, 2)
+    return lengths_between(vmap, index, inverse.reshape(-1, 2))
+
+
+def lengths_between(vmap: VisibilityMap, index: list[Point], ends: np.ndarray) -> np.ndarray:
+    """:func:`leg_lengths` of legs given as (start, end) rows of indices into distinct
+    ``index`` points, for a caller that has them already (one sort of the points, not two)."""
+    out = np.full(len(ends), NO_ROUTE)
+    if not len(ends):
+        return out
     vmap.cache_size = max(vmap.cache_size, 2 * len(index))
     given = np.array(index, dtype=float)
     usable = np.ones(len(given), dtype=bool)

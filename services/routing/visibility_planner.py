@@ -6,7 +6,7 @@ A leg's cost depends only on its end positions, the region and the vehicle's spe
 StartHeading / EndHeading of a RouteConstraints are not read (the turn radius shapes the
 waypoints of a full plan, never its cost), which lets the cost matrix share legs between
 options that differ by heading only and between vehicles of one speed. Cost-only requests are
-answered in one batch (:func:`leg_lengths`), without a path per leg; the lengths of small ones
+answered in one batch (:func:`lengths_between`), without a path per leg; the lengths of small ones
 are remembered per region map, since a task asks the same on-task legs for every vehicle.
 A leg that cannot be flown gets RouteCost -1 and a RouteError while the other legs are answered;
 a request that cannot be served at all (unknown vehicle or region, zero speed) gets a
@@ -24,7 +24,7 @@ import numpy as np
 from services.gc_pause import gc_paused
 from services.geometry.smoothing import smooth
 from services.geometry.visibility import NoRoute, Route, VisibilityMap
-from services.geometry.visibility_batch import distinct_points, leg_lengths
+from services.geometry.visibility_batch import distinct_points, lengths_between
 from services.geometry.zones import to_xy
 from services.messages import cmasi, route, vehicles
 from services.routing.leg_columns import CostOnlyPlans, RouteLegs
@@ -156,25 +156,32 @@ class RoutePlannerVisibilityService(Service):
 
     def _legs_xy(self, ll: np.ndarray) -> np.ndarray:
         """Planar (start, end) of legs given by (lat, lon, lat, lon) rows, as an (n, 2, 2)
-        array; the legs of a matrix share few distinct points, each converted once."""
+        array."""
+        xy, ends = self._points_xy(ll)
+        return np.array(xy, dtype=float).reshape(-1, 2)[ends].reshape(-1, 2, 2)
+
+    def _points_xy(self, ll: np.ndarray) -> tuple[list[tuple[float, float]], np.ndarray]:
+        """The distinct planar points of legs given by (lat, lon, lat, lon) rows, and each
+        leg's (start, end) indices among them: the legs of a matrix share few points, each
+        converted once."""
         points, inverse = distinct_points(ll.reshape(-1, 2))
         frame = self.context.frame
-        xy = np.array(
-            [to_xy(frame, cmasi.Location3D(Latitude=lat, Longitude=lon)) for lat, lon in points],
-            dtype=float,
-        ).reshape(-1, 2)
-        return xy[inverse].reshape(-1, 2, 2)
+        xy = [
+            tuple(to_xy(frame, cmasi.Location3D(Latitude=lat, Longitude=lon)))
+            for lat, lon in points
+        ]
+        return xy, inverse.reshape(-1, 2)
 
     def _lengths(self, vmap: VisibilityMap, region: int, ll: np.ndarray) -> np.ndarray:
         """Leg lengths in metres; those of a small request are remembered, as the same task
         legs come again for every vehicle (an area's sweep lanes)."""
         if len(ll) > MEMO_LEGS:
-            return leg_lengths(vmap, self._legs_xy(ll))
+            return lengths_between(vmap, *self._points_xy(ll))
         key = (region, ll.tobytes())
         hit = self._memo.get(key)
         if hit is not None and hit[0] is vmap:  # a region's map is new when its zones change
             return hit[1]
-        lengths = leg_lengths(vmap, self._legs_xy(ll))
+        lengths = lengths_between(vmap, *self._points_xy(ll))
         if len(self._memo) >= MEMO_REQUESTS:
             self._memo.pop(next(iter(self._memo)))
         self._memo[key] = (vmap, lengths)
