@@ -93,3 +93,14 @@ def test_a_child_that_fails_gives_a_row_with_the_reason(tmp_path):
     starved = scale.run_child(cfg, ROOT, mem_cap_gb=0.05, timeout_s=60.0, work=tmp_path)
     assert starved["reason"].startswith("exit ") and "cost" not in starved
     assert "FAILED: exit " in scale.format_row(TINY.key, 2, starved)
+
+
+def test_command_wall_is_the_median_of_runs_that_all_exited_0():
+    row: dict = {}
+    scale._command_wall(row, [(0.9, "0"), (0.7, "0"), (1.4, "0")])
+    assert row["cli_s"] == 0.9 and row["cli_range"] == "0.70-1.40"
+    assert "0.90  0.70-1.40" in scale.format_row(TINY.key, 1, row)
+    failed: dict = {"note": "child note"}
+    scale._command_wall(failed, [(0.9, "0"), (0.2, "2")])
+    assert "cli_s" not in failed
+    assert failed["note"] == "gcs plan ended with 0, 2; child note"

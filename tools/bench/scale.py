@@ -244,8 +244,8 @@ def reference(row: dict, seconds: float) -> tuple[int | None, int | None]:
 
 
 HEAD = (
-    f"{'family':<9}{'seed':>4}{'gcs plan':>9}{'plan s':>8}{'req→resp':>9}{'matrix s':>9}"
-    f"{'search s':>9}"
+    f"{'family':<9}{'seed':>4}{'gcs plan':>9}{'its runs':>11}{'plan s':>8}{'req→resp':>9}"
+    f"{'matrix s':>9}{'search s':>9}"
     f"{'RSS MB':>8}{'options':>8}{'legs':>9}{'routes':>9}{'cost':>10}{'OR-Tools':>10}{'ratio':>7}"
 )
 
@@ -257,7 +257,8 @@ def _f(x, fmt: str, width: int) -> str:
 def format_row(key: str, seed: int, r: dict) -> str:
     ratio = r["cost"] / r["ortools"] if r.get("cost") and r.get("ortools") else None
     line = (
-        f"{key:<9}{seed:>4}{_f(r.get('cli_s'), '.2f', 9)}{_f(r.get('plan_s'), '.2f', 8)}"
+        f"{key:<9}{seed:>4}{_f(r.get('cli_s'), '.2f', 9)}{_f(r.get('cli_range'), '', 11)}"
+        f"{_f(r.get('plan_s'), '.2f', 8)}"
         f"{_f(r.get('total_s'), '.2f', 9)}"
         f"{_f(r.get('matrix_s'), '.2f', 9)}{_f(r.get('search_s'), '.3f', 9)}"
         f"{_f(r.get('rss_mb'), '.0f', 8)}{_f(r.get('options'), 'd', 8)}"
@@ -302,6 +303,18 @@ def growth(title: str, keys: tuple[str, ...], rows: dict, families: dict) -> Non
             f"{_f(med('legs'), '.0f', 9)}"
             f"{_f(statistics.median(ratios) if ratios else None, '.3f', 7)}"
         )
+
+
+def _command_wall(row: dict, runs: list[tuple[float, str]]) -> None:
+    """The command's median wall and its spread, if every run exited 0."""
+    codes = sorted({code for _, code in runs})
+    if codes == ["0"]:  # the wall of a command that failed times nothing
+        walls = [wall for wall, _ in runs]
+        row["cli_s"] = statistics.median(walls)
+        row["cli_range"] = f"{min(walls):.2f}-{max(walls):.2f}" if len(walls) > 1 else "-"
+    else:
+        note = f"gcs plan ended with {', '.join(codes)}"
+        row["note"] = f"{note}; {row['note']}" if row.get("note") else note
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -350,7 +363,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"  {ALL_FAMILIES[k].describe()}")
     print(
         f"gcs plan: the real `gcs plan CFG --json`, spawn to exit, median of {CLI_ROUNDS} runs"
-        f" ({BIG}: 1);\nplan s: the measuring child, spawn to end of run (loading included); "
+        f" ({BIG}: 1), each in its own pass over the rows, minutes apart; its runs: least-most;\n"
+        "plan s: the measuring child, spawn to end of run (loading included); "
         "req→resp: AutomationRequest to AutomationResponse;\nmatrix s: UniqueAutomationRequest "
         "to AssignmentCostMatrix; search s: the assignment's Seconds; legs: TaskOptionCost "
         "entries; routes: RouteConstraints asked\n"
@@ -359,19 +373,12 @@ def main(argv: list[str] | None = None) -> int:
     rows: dict[tuple[str, int], dict] = {}
     with tempfile.TemporaryDirectory(prefix="scale_bench_") as tmp:
         work = Path(tmp)
+        cfgs: dict[tuple[str, int], Path] = {}
         for key in keys:
             for seed in big_seeds if key == BIG else seeds:
-                cfg = write(ALL_FAMILIES[key], seed, work)
-                row = run_child(cfg, tree, args.mem_cap_gb, args.timeout, work)
-                runs = [
-                    plan_command(cfg, tree, work, args.timeout)
-                    for _ in range(1 if key == BIG else CLI_ROUNDS)
-                ]
-                codes = sorted({code for _, code in runs})
-                if codes == ["0"]:  # the wall of a command that failed times nothing
-                    row["cli_s"] = statistics.median(wall for wall, _ in runs)
-                else:
-                    row["note"] = f"gcs plan ended with {', '.join(codes)}"
+                cfg = cfgs[key, seed] = write(ALL_FAMILIES[key], seed, work)
+                row = rows[key, seed] = run_child(cfg, tree, args.mem_cap_gb, args.timeout, work)
+                row["cli"] = [plan_command(cfg, tree, work, args.timeout)]
                 if args.ortools_tree:  # a second child, run only for its matrix
                     ref = run_child(
                         cfg, args.ortools_tree.resolve(), args.mem_cap_gb, args.timeout, work
@@ -385,8 +392,16 @@ def main(argv: list[str] | None = None) -> int:
                 except Exception as exc:  # a reference that cannot run is shown, not fatal
                     why = f"OR-Tools reference: {type(exc).__name__}: {exc}"[:160]
                     row["note"] = f"{row['note']}; {why}" if row.get("note") else why
-                rows[key, seed] = row
-                print(format_row(key, seed, row), flush=True)
+                print(f"  ({key} seed {seed} measured)", file=sys.stderr, flush=True)
+        # the command's other runs come in later passes over every row, minutes apart, so that
+        # one slow minute of the machine cannot set all of a row's runs
+        for _ in range(CLI_ROUNDS - 1):
+            for (key, seed), cfg in cfgs.items():
+                if key != BIG:
+                    rows[key, seed]["cli"].append(plan_command(cfg, tree, work, args.timeout))
+        for (key, seed), row in rows.items():
+            _command_wall(row, row.pop("cli"))
+            print(format_row(key, seed, row), flush=True)
         growth("Growth, 2 vehicles: wall vs tasks", GROWTH_TASKS, rows, ALL_FAMILIES)
         growth("Growth: wall vs vehicles", GROWTH_VEHICLES, rows, ALL_FAMILIES)
         if args.log:
