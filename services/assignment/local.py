@@ -90,6 +90,7 @@ class LocalSearch:
         self.chains = False
         self.k_near = neighbours
         self._near: dict[tuple[int, int], frozenset[int]] = {}
+        self._near_rows: dict[int, tuple[int, ...]] = {}  # near(), by vi * n + s, to iterate
         self.dense: DenseTables | None = None  # built by the first dense 2-opt* (local_tails)
         # during improve(): option -> (vehicle, index) of the routes it descends (may be stale
         # for options no longer placed; checked against the routes before use)
@@ -325,17 +326,24 @@ class LocalSearch:
         where = self.where
         if where is None or len(route) <= self.k_near:
             return self.places(vi, s, route)
-        own = routes[vi]
+        near = self._near_rows.get(vi * self.tb.n + s)
+        if near is None:
+            near = self._near_rows[vi * self.tb.n + s] = tuple(self.near(vi, s))
+        own, cut = routes[vi], vi == a
+        n_own = len(own)
         out = {0, len(route)}
-        for m in self.near(vi, s):
+        for m in near:
             at = where.get(m)
             if at is None or at[0] != vi:
                 continue
             j = at[1]
-            if j >= len(own) or own[j] != m or (vi == a and j == i):
+            if j >= n_own or own[j] != m:
                 continue
-            if vi == a and j > i:
-                j -= 1
+            if cut:
+                if j == i:
+                    continue
+                if j > i:
+                    j -= 1
             out.add(j)
             out.add(j + 1)
         return sorted(out)
