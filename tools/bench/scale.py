@@ -246,7 +246,7 @@ def reference(row: dict, seconds: float) -> tuple[int | None, int | None]:
 HEAD = (
     f"{'family':<9}{'seed':>4}{'gcs plan':>9}{'its runs':>11}{'plan s':>8}{'req→resp':>9}"
     f"{'matrix s':>9}{'search s':>9}"
-    f"{'RSS MB':>8}{'options':>8}{'legs':>9}{'routes':>9}{'cost':>10}{'OR-Tools':>10}{'ratio':>7}"
+    f"{'RSS MB':>8}{'options':>8}{'legs':>9}{'routes':>9}{'cost':>10}{'OR-Tools':>10}{'ratio':>8}"
 )
 
 
@@ -263,7 +263,7 @@ def format_row(key: str, seed: int, r: dict) -> str:
         f"{_f(r.get('matrix_s'), '.2f', 9)}{_f(r.get('search_s'), '.3f', 9)}"
         f"{_f(r.get('rss_mb'), '.0f', 8)}{_f(r.get('options'), 'd', 8)}"
         f"{_f(r.get('legs'), 'd', 9)}{_f(r.get('routes_asked'), 'd', 9)}"
-        f"{_f(r.get('cost'), 'd', 10)}{_f(r.get('ortools'), 'd', 10)}{_f(ratio, '.3f', 7)}"
+        f"{_f(r.get('cost'), 'd', 10)}{_f(r.get('ortools'), 'd', 10)}{_f(ratio, '.4f', 8)}"
     )
     if r.get("reason"):
         line += f"  FAILED: {r['reason']}"
