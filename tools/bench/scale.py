@@ -7,11 +7,11 @@ OR-Tools given the same cost matrix.
         [--ortools-s 10] [--mem-cap-gb 8] [--timeout 300] [--tree DIR] [--ortools-tree DIR]
         [--log]
 
-Families and their scenarios are those of tools/bench/scale_world.py. A child (this file run as
-a script with ``--child``, source tree ``--tree`` first on its path, address space capped by
-RLIMIT_AS) loads the cfg, runs it on a Bus and reports its walls (bus observer timestamps), the
-assignment's Seconds and Cost, the matrix size and the routes asked, plus the captured
-UniqueAutomationRequest, TaskPlanOptions and AssignmentCostMatrix; the parent builds the
+Families and their scenarios are those of tools/bench/scale_world.py. A child
+(tools/bench/scale_child.py run as a script, source tree ``--tree`` first on its path, address
+space capped by RLIMIT_AS) loads the cfg, runs it on a Bus and reports its walls (bus observer
+timestamps), the assignment's Seconds and Cost, the matrix size and the routes asked, plus the
+captured UniqueAutomationRequest, TaskPlanOptions and AssignmentCostMatrix; the parent builds the
 Instance from them with its own source tree and gives OR-Tools ``--ortools-s`` seconds on it.
 ``--ortools-tree`` gives OR-Tools another tree's matrix instead (a second child
 per row, untimed), so that a tree that prunes options is measured against the unpruned problem.
@@ -28,7 +28,6 @@ from __future__ import annotations
 import argparse
 import os
 import pickle
-import re
 import resource
 import statistics
 import subprocess
@@ -39,131 +38,12 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[2]
+CHILD = Path(__file__).resolve().with_name("scale_child.py")  # run as a script
 QUICK_FAMILIES = ("2x16p", "2x32l", "8x16p")
 GROWTH_TASKS = ("2x16p", "2x32p", "2x32l", "2x72l")
 GROWTH_VEHICLES = ("2x16p", "4x32m", "8x16p", "20x200m")
 BIG = "20x200m"
 CLI_ROUNDS = 3  # the real command's wall is this many runs' median: one run is VM noise
-ATBB = "AssignmentTreeBranchBoundService"
-LEG_FIELDS = (
-    "VehicleID",
-    "IntialTaskID",
-    "IntialTaskOption",
-    "DestinationTaskID",
-    "DestinationTaskOption",
-    "TimeToGo",
-)
-
-
-# -- the child: one pipeline run, on whatever source tree is first on sys.path -----------------
-def child(cfg: str, out: str) -> int:
-    """Plan ``cfg`` on a Bus as `gcs plan` does and pickle what the parent prints to ``out``."""
-    from services.bus import BROADCAST, Bus
-    from services.messages import cmasi, route, uxtask
-    from services.runner import build
-    from services.scenario import load_scenario
-
-    seen: dict = {"plans": {}, "routes_asked": 0}
-
-    def observe(env) -> None:
-        msg, now = env.msg, time.perf_counter()
-        kind = type(msg)
-        if kind is cmasi.AutomationRequest:
-            seen.setdefault("request_at", now)
-        elif kind is uxtask.UniqueAutomationRequest:
-            seen.setdefault("unique_at", now)
-            seen.setdefault("unique", msg)
-        elif kind is uxtask.TaskPlanOptions:
-            seen["plans"][msg.TaskID] = msg
-        elif kind is route.RoutePlanRequest:
-            seen["routes_asked"] += len(msg.RouteRequests)
-        elif kind is uxtask.AssignmentCostMatrix:
-            seen.setdefault("matrix_at", now)
-            seen.setdefault("matrix", msg)
-        elif kind is cmasi.AutomationResponse and env.to == BROADCAST:
-            seen.setdefault("response_at", now)
-
-    row: dict = {}
-    bus = None
-    try:
-        scenario = load_scenario(cfg)
-        bus = Bus()
-        bus.observers.append(observe)
-        run = build(scenario, bus)
-        run.run()
-        row["done_epoch"] = time.time()
-        atbb = run.service(ATBB)
-        results = getattr(atbb, "results", [])
-        if results:
-            row["cost"], row["search_s"] = results[-1]["Cost"], results[-1]["Seconds"]
-    except MemoryError as exc:  # it escaped the bus's fault guard (which itself ran out)
-        seen.clear()
-        row["reason"] = f"MemoryError at {_innermost(exc)}"
-    faults = getattr(bus, "faults", [])
-    if faults:
-        f, escaped = faults[0], row.get("reason")
-        at = _trace_at(getattr(f, "trace", ""))
-        row["reason"] = f"service {f.service} failed on {f.what}: {f.error.strip()}{at}"[:200]
-        row["reason"] += f"; then {escaped}" if escaped else ""
-    _times(row, seen)
-    matrix = seen.get("matrix")
-    if matrix is not None:
-        row["legs"] = len(matrix.CostMatrix)
-        row["matrix_cols"] = _columns(matrix.CostMatrix)
-        row["matrix_head"] = (matrix.CorrespondingAutomationRequestID, matrix.OperatingRegion)
-        row["unique"], row["plans"] = seen.get("unique"), seen.get("plans")
-    row["routes_asked"] = seen.get("routes_asked")
-    row["maxrss_kb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    row["helper_rss_kb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss
-    with open(out, "wb") as fh:
-        pickle.dump(row, fh, protocol=pickle.HIGHEST_PROTOCOL)
-    return 0
-
-
-def _columns(entries) -> dict:
-    """The TaskOptionCost entries as one int64 array per field: numpy columns pickle compactly,
-    whether the tree keeps the matrix as a list of structs or as columns already."""
-    import numpy as np
-
-    have = getattr(entries, "columns", None)
-    if have is not None:
-        return {name: np.asarray(have[name], dtype=np.int64) for name in LEG_FIELDS}
-    return {
-        name: np.fromiter((getattr(c, name) for c in entries), np.int64, len(entries))
-        for name in LEG_FIELDS
-    }
-
-
-def _innermost(exc: BaseException) -> str:
-    """Where an exception (or the one it was raised while handling) was last in service code
-    other than the bus: path:line function. Walks frames without formatting them, as memory
-    may have run out."""
-    where, seen = "?", 0
-    while exc is not None and seen < 50 and where == "?":  # a chain of MemoryErrors, few frames
-        tb, seen = exc.__traceback__, seen + 1
-        while tb is not None:
-            code = tb.tb_frame.f_code
-            path = code.co_filename
-            if "/services/" in path and not path.endswith("/bus.py"):
-                where = f"{path[path.rindex('/services/') + 1 :]}:{tb.tb_lineno} {code.co_name}"
-            tb = tb.tb_next
-        exc = exc.__context__
-    return where
-
-
-def _trace_at(trace: str) -> str:
-    """`` at services/x.py:12 fn``: the innermost service frame of a formatted traceback."""
-    frames = re.findall(r'File ".*?/(services/[^"]+)", line (\d+), in (\w+)', trace)
-    frames = [f for f in frames if not f[0].endswith("/bus.py")]
-    return f" at {frames[-1][0]}:{frames[-1][1]} {frames[-1][2]}" if frames else ""
-
-
-def _times(row: dict, seen: dict) -> None:
-    def span(a: str, b: str) -> float | None:
-        return seen[b] - seen[a] if a in seen and b in seen else None
-
-    row["total_s"] = span("request_at", "response_at")
-    row["matrix_s"] = span("unique_at", "matrix_at")
 
 
 # -- the parent ---------------------------------------------------------------------------------
@@ -181,7 +61,7 @@ def run_child(cfg: Path, tree: Path, mem_cap_gb: float, timeout_s: float, work: 
     t0 = time.time()
     with open(err_path, "wb") as err:
         proc = subprocess.Popen(
-            [sys.executable, "-P", str(Path(__file__).resolve()), "--child", str(cfg), str(out)],
+            [sys.executable, "-P", str(CHILD), str(cfg), str(out)],
             env=env,
             cwd=work,
             stdout=subprocess.DEVNULL,
@@ -226,6 +106,7 @@ def reference(row: dict, seconds: float) -> tuple[int | None, int | None]:
     from services.assignment.problem import from_messages
     from services.messages import uxtask
     from tools.bench.ortools_reference import ortools_cost
+    from tools.bench.scale_child import LEG_FIELDS
 
     rid, region = row.pop("matrix_head")
     cols = row.pop("matrix_cols")
@@ -319,8 +200,6 @@ def _command_wall(row: dict, runs: list[tuple[float, str]]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args_in = sys.argv[1:] if argv is None else argv
-    if args_in[:1] == ["--child"]:
-        return child(args_in[1], args_in[2])
     # here, not at the top: a child runs this file against --tree, which may predate them
     from tools.bench.scale_log import log_overhead, plan_command
     from tools.bench.scale_world import ALL_FAMILIES, FAMILIES, write
