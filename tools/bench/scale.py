@@ -106,7 +106,7 @@ def reference(row: dict, seconds: float) -> tuple[int | None, int | None]:
     from services.assignment.problem import from_messages
     from services.messages import uxtask
     from tools.bench.ortools_reference import ortools_cost
-    from tools.bench.scale_child import LEG_FIELDS
+    from tools.bench.scale_child import leg_fields
 
     rid, region = row.pop("matrix_head")
     cols = row.pop("matrix_cols")
@@ -115,8 +115,9 @@ def reference(row: dict, seconds: float) -> tuple[int | None, int | None]:
 
         entries = StructColumns(uxtask.TaskOptionCost, **cols)
     except ImportError:
-        values = zip(*(cols[name].tolist() for name in LEG_FIELDS), strict=True)
-        entries = [uxtask.TaskOptionCost(**dict(zip(LEG_FIELDS, v, strict=True))) for v in values]
+        names = leg_fields()
+        values = zip(*(cols[name].tolist() for name in names), strict=True)
+        entries = [uxtask.TaskOptionCost(**dict(zip(names, v, strict=True))) for v in values]
     matrix = uxtask.AssignmentCostMatrix(
         CorrespondingAutomationRequestID=rid, OperatingRegion=region, CostMatrix=entries
     )

@@ -16,14 +16,6 @@ import sys
 import time
 
 ATBB = "AssignmentTreeBranchBoundService"
-LEG_FIELDS = (
-    "VehicleID",
-    "IntialTaskID",
-    "IntialTaskOption",
-    "DestinationTaskID",
-    "DestinationTaskOption",
-    "TimeToGo",
-)
 
 
 def child(cfg: str, out: str) -> int:
@@ -90,6 +82,13 @@ def child(cfg: str, out: str) -> int:
     return 0
 
 
+def leg_fields() -> tuple[str, ...]:
+    """The TaskOptionCost fields, from the message model of the tree on the path."""
+    from services.messages import uxtask
+
+    return tuple(f.name for f in uxtask.TaskOptionCost.LMCP_FIELDS)
+
+
 def _columns(entries) -> dict:
     """The TaskOptionCost entries as one int64 array per field: numpy columns pickle compactly,
     whether the tree keeps the matrix as a list of structs or as columns already."""
@@ -97,10 +96,10 @@ def _columns(entries) -> dict:
 
     have = getattr(entries, "columns", None)
     if have is not None:
-        return {name: np.asarray(have[name], dtype=np.int64) for name in LEG_FIELDS}
+        return {name: np.asarray(have[name], dtype=np.int64) for name in leg_fields()}
     return {
         name: np.fromiter((getattr(c, name) for c in entries), np.int64, len(entries))
-        for name in LEG_FIELDS
+        for name in leg_fields()
     }
 
 
