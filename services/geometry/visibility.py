@@ -260,17 +260,14 @@ class VisibilityMap:
             return hit
         pt = shapely.points(x, y)
         found: tuple[str | None, tuple[float, float]] = (None, (x, y))
-        if self.bounded:
-            if not self._free.is_empty and not self.clear(np.array([pt]))[0]:
-                why = self.forbidden(x, y)
-                q = shapely.ops.nearest_points(self._free, pt)[0]
-                found = (why, (q.x, q.y))
-        elif self._plan_blocked is not None and shapely.intersects(self._test, pt):
+        if not self._plain(np.array([pt]))[0]:
             why = self.forbidden(x, y)
-            q = shapely.ops.nearest_points(self._plan_blocked.boundary, pt)[0]
-            found = (why, (q.x, q.y))
-        if self.bounded and self._free.is_empty:
-            found = (self.forbidden(x, y) or "in a region with no free space", (x, y))
+            if self.bounded and self._free.is_empty:
+                found = (why or "in a region with no free space", (x, y))
+            else:
+                room = self._free if self.bounded else self._plan_blocked.boundary
+                q = shapely.ops.nearest_points(room, pt)[0]
+                found = (why, (q.x, q.y))
         self._remember_point(key, found)
         return found
 
@@ -279,19 +276,24 @@ class VisibilityMap:
             self._points.pop(next(iter(self._points)))
         self._points[key] = found
 
+    def _plain(self, pts: np.ndarray) -> np.ndarray:
+        """For each shapely Point, True if it is in the planning free space itself: flown as
+        it is, neither forbidden nor in a zone's clearance band (where _entry projects it)."""
+        if self.bounded:
+            if self._free.is_empty:
+                return np.zeros(len(pts), dtype=bool)
+            return self.clear(pts)
+        if self._plan_blocked is not None:
+            return ~shapely.intersects(self._test, pts)
+        return np.ones(len(pts), dtype=bool)
+
     def entries(self, points: list[tuple[float, float]]) -> list[tuple[str | None, tuple]]:
         """:meth:`_entry` of many points: those not remembered take the free-space test in one
         vectorised call, and only the few that fail it (in a zone's clearance band, or
         forbidden) go through :meth:`_entry` one by one. A matrix has hundreds of points."""
         fresh = [p for p in dict.fromkeys(points) if p not in self._points]
-        if fresh and not (self.bounded and self._free.is_empty):
-            pts = shapely.points(np.array(fresh, dtype=float))
-            if self.bounded:
-                plain = self.clear(pts)
-            elif self._plan_blocked is not None:
-                plain = ~shapely.intersects(self._test, pts)
-            else:
-                plain = np.ones(len(fresh), dtype=bool)
+        if fresh:
+            plain = self._plain(shapely.points(np.array(fresh, dtype=float)))
             for p, ok in zip(fresh, plain.tolist(), strict=True):
                 if ok:
                     self._remember_point(p, (None, p))

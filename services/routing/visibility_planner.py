@@ -166,10 +166,7 @@ class RoutePlannerVisibilityService(Service):
         converted once."""
         points, inverse = distinct_points(ll.reshape(-1, 2))
         frame = self.context.frame
-        xy = [
-            tuple(to_xy(frame, cmasi.Location3D(Latitude=lat, Longitude=lon)))
-            for lat, lon in points
-        ]
+        xy = [to_xy(frame, cmasi.Location3D(Latitude=lat, Longitude=lon)) for lat, lon in points]
         return xy, inverse.reshape(-1, 2)
 
     def _lengths(self, vmap: VisibilityMap, region: int, ll: np.ndarray) -> np.ndarray:

@@ -37,6 +37,9 @@ import threading
 import time
 from pathlib import Path
 
+from tools.bench.scale_log import log_overhead, plan_command
+from tools.bench.scale_world import ALL_FAMILIES, FAMILIES, write
+
 ROOT = Path(__file__).resolve().parents[2]
 CHILD = Path(__file__).resolve().with_name("scale_child.py")  # run as a script
 QUICK_FAMILIES = ("2x16p", "2x32l", "8x16p")
@@ -201,10 +204,6 @@ def _command_wall(row: dict, runs: list[tuple[float, str]]) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     args_in = sys.argv[1:] if argv is None else argv
-    # here, not at the top: a child runs this file against --tree, which may predate them
-    from tools.bench.scale_log import log_overhead, plan_command
-    from tools.bench.scale_world import ALL_FAMILIES, FAMILIES, write
-
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help=f"{','.join(QUICK_FAMILIES)}, seed 1")
     ap.add_argument("--families", help=f"comma-separated, of {','.join(ALL_FAMILIES)}")
@@ -254,11 +253,12 @@ def main(argv: list[str] | None = None) -> int:
     with tempfile.TemporaryDirectory(prefix="scale_bench_") as tmp:
         work = Path(tmp)
         cfgs: dict[tuple[str, int], Path] = {}
+        runs: dict[tuple[str, int], list[tuple[float, str]]] = {}
         for key in keys:
             for seed in big_seeds if key == BIG else seeds:
                 cfg = cfgs[key, seed] = write(ALL_FAMILIES[key], seed, work)
                 row = rows[key, seed] = run_child(cfg, tree, args.mem_cap_gb, args.timeout, work)
-                row["cli"] = [plan_command(cfg, tree, work, args.timeout)]
+                runs[key, seed] = [plan_command(cfg, tree, work, args.timeout)]
                 if args.ortools_tree:  # a second child, run only for its matrix
                     ref = run_child(
                         cfg, args.ortools_tree.resolve(), args.mem_cap_gb, args.timeout, work
@@ -278,9 +278,9 @@ def main(argv: list[str] | None = None) -> int:
         for _ in range(CLI_ROUNDS - 1):
             for (key, seed), cfg in cfgs.items():
                 if key != BIG:
-                    rows[key, seed]["cli"].append(plan_command(cfg, tree, work, args.timeout))
+                    runs[key, seed].append(plan_command(cfg, tree, work, args.timeout))
         for (key, seed), row in rows.items():
-            _command_wall(row, row.pop("cli"))
+            _command_wall(row, runs[key, seed])
             print(format_row(key, seed, row), flush=True)
         growth("Growth, 2 vehicles: wall vs tasks", GROWTH_TASKS, rows, ALL_FAMILIES)
         growth("Growth: wall vs vehicles", GROWTH_VEHICLES, rows, ALL_FAMILIES)
